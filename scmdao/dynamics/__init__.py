@@ -1,0 +1,1 @@
+"""Six-degree-of-freedom flight mechanics (SPEC section 2)."""

@@ -1,0 +1,1 @@
+"""Vehicle design description, geometry and mass properties (SPEC section 1)."""

@@ -1,0 +1,197 @@
+"""
+The design vector, the fixed nominal data, and the checks that refuse a malformed design.
+
+Names are the ones users see in case files, OpenMDAO variables and recorder databases.
+"""
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+#: The design vector of the reference (its eq. 23): name -> (symbol, units, description).
+DESIGN_VARIABLES = OrderedDict(
+    [
+        ('cavitator_diameter', ('d_c', 'm', 'diameter of the disk cavitator at the nose')),
+        ('fin_span', ('L_fin', 'm', 'span of each of the four fins')),
+        (
+            'fin_root_x',
+            ('x_fin', 'm', 'station of the fin root (hydrodynamic centre), aft of nose'),
+        ),
+        ('radius', ('R_veh', 'm', 'radius of the cylindrical fuselage')),
+        ('length', ('L_veh', 'm', 'overall vehicle length')),
+        ('cone_length', ('L_cone', 'm', 'length of the nose cone (frustum)')),
+        ('aft_length', ('L_aft', 'm', 'length of the aft tube')),
+        ('speed', ('V', 'm/s', 'speed of straight level flight')),
+    ]
+)
+
+#: Fixed data of the nominal vehicle that is not in the design vector: name -> (units, desc).
+FIXED_PARAMETERS = OrderedDict(
+    [
+        ('nose_radius', ('m', 'radius of the cone at the nose')),
+        ('aft_radius', ('m', 'radius of the aft tube')),
+        ('fin_chord', ('m', 'chord (width) of each fin')),
+    ]
+)
+
+_NOMINAL = {
+    'cavitator_diameter': 0.08,
+    'fin_span': 0.2,
+    'fin_root_x': 3.87,
+    'radius': 0.1,
+    'length': 4.0,
+    'cone_length': 1.2,
+    'aft_length': 0.08,
+    'speed': 78.0,
+    'nose_radius': 0.02,
+    'aft_radius': 0.05,
+    'fin_chord': 0.1,
+}
+
+#: Nominal vehicle mass (SPEC Table I) used to fit the uniform density of the mass model.
+NOMINAL_MASS = 150.0
+#: Nominal mass-centre station (SPEC Table I), for comparison only: the model computes it.
+NOMINAL_X_CM = 2.31
+
+
+def nominal_design():
+    """
+    Return the nominal vehicle of the reference (SPEC Table I).
+
+    Returns
+    -------
+    OrderedDict
+        The eight design variables (``cavitator_diameter``, ``fin_span``, ``fin_root_x``,
+        ``radius``, ``length``, ``cone_length``, ``aft_length``, ``speed``) followed by the fixed
+        parameters (``nose_radius``, ``aft_radius``, ``fin_chord``), all in SI units.
+    """
+    return OrderedDict((k, _NOMINAL[k]) for k in (*DESIGN_VARIABLES, *FIXED_PARAMETERS))
+
+
+@dataclass(frozen=True)
+class Design:
+    """
+    A validated vehicle design, all lengths in m and speed in m/s.
+
+    Attributes
+    ----------
+    cavitator_diameter, fin_span, fin_root_x, radius, length, cone_length, aft_length, speed : float
+        The design vector.
+    nose_radius, aft_radius, fin_chord : float
+        Fixed data.
+    """
+
+    cavitator_diameter: float
+    fin_span: float
+    fin_root_x: float
+    radius: float
+    length: float
+    cone_length: float
+    aft_length: float
+    speed: float
+    nose_radius: float
+    aft_radius: float
+    fin_chord: float
+
+    @property
+    def fuselage_length(self):
+        """Length of the cylindrical fuselage, ``L_veh - L_cone - L_aft`` (m)."""
+        return self.length - self.cone_length - self.aft_length
+
+    @property
+    def afterbody_x(self):
+        """Station of the afterbody (aft end of the fuselage, radius R_veh), aft of the nose (m)."""
+        return self.length - self.aft_length
+
+    def as_dict(self):
+        """Return the design as an ordered mapping name -> value."""
+        return OrderedDict((k, getattr(self, k)) for k in (*DESIGN_VARIABLES, *FIXED_PARAMETERS))
+
+
+def _check_finite_positive(name, value):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f'design variable {name!r} = {value!r} is not a number') from None
+    if not math.isfinite(v):
+        raise ValueError(f'design variable {name!r} = {v} is not finite; it must be a number > 0')
+    if v <= 0.0:
+        raise ValueError(f'design variable {name!r} = {v} must be > 0 (allowed: (0, inf))')
+    return v
+
+
+def make_design(values=None, **overrides):
+    """
+    Build and validate a `Design` from a mapping, filling missing entries with the nominal.
+
+    Parameters
+    ----------
+    values : Mapping or None
+        Design values by name (see `nominal_design`). Unknown names are refused.
+    **overrides : float
+        Further values by name, applied after ``values``.
+
+    Returns
+    -------
+    Design
+        The validated design.
+
+    Raises
+    ------
+    ValueError
+        If a name is unknown, a value is not a finite positive number, or the geometry is not
+        realizable: fuselage length <= 0, fin root outside [L_cone, L_cone + L_fuselage],
+        nose or aft radius larger than the fuselage radius.
+    """
+    merged = dict(nominal_design())
+    given = dict(values or {})
+    given.update(overrides)
+    unknown = sorted(set(given) - set(merged))
+    if unknown:
+        raise ValueError(f'unknown design variable(s) {unknown}; allowed: {list(merged)}')
+    merged.update(given)
+    clean = {k: _check_finite_positive(k, v) for k, v in merged.items()}
+    d = Design(**clean)
+    if d.fuselage_length <= 0.0:
+        raise ValueError(
+            f'fuselage length L_veh - L_cone - L_aft = {d.fuselage_length:.6g} m must be > 0 '
+            f'(length={d.length}, cone_length={d.cone_length}, aft_length={d.aft_length})'
+        )
+    lo, hi = d.cone_length, d.cone_length + d.fuselage_length
+    if not lo <= d.fin_root_x <= hi:
+        raise ValueError(
+            f"design variable 'fin_root_x' = {d.fin_root_x} m is outside its allowed range "
+            f'[L_cone, L_cone + L_fuselage] = [{lo:.6g}, {hi:.6g}] m'
+        )
+    for name in ('nose_radius', 'aft_radius'):
+        if getattr(d, name) > d.radius:
+            raise ValueError(
+                f'{name!r} = {getattr(d, name)} m must not exceed the fuselage radius '
+                f"'radius' = {d.radius} m (allowed: (0, {d.radius}])"
+            )
+    if d.cavitator_diameter / 2.0 > d.radius:
+        raise ValueError(
+            f"design variable 'cavitator_diameter' = {d.cavitator_diameter} m must not exceed "
+            f'the body diameter 2*radius = {2 * d.radius} m'
+        )
+    return d
+
+
+def design_vector(design):
+    """
+    Return the eight design variables of ``design`` as a numpy array in `DESIGN_VARIABLES` order.
+
+    Parameters
+    ----------
+    design : Design or Mapping
+        The design.
+
+    Returns
+    -------
+    ndarray
+        Shape (8,).
+    """
+    d = design if isinstance(design, Design) else make_design(design)
+    return np.array([getattr(d, k) for k in DESIGN_VARIABLES])
