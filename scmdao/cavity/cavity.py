@@ -92,7 +92,8 @@ def section_radius(cavitator_diameter, sigma, x, smooth=True):
         r_c (m).
     """
     rmax, _, _, _, br = _bracket(cavitator_diameter, sigma, x)
-    br = bk.softplus(br, CLOSURE_WIDTH) if smooth else bk.fmax(br, 0.0)
+    # (+1e-12 keeps the square root differentiable far past closure)
+    br = bk.softplus(br, CLOSURE_WIDTH) + 1e-12 if smooth else bk.fmax(br, 0.0)
     return rmax * bk.sqrt(br)
 
 

@@ -13,7 +13,7 @@ from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, m
 from scmdao.geometry.mass import mass_moments
 
 #: Calibrated fin wedge half-angle (rad); see docs/model.md, "Calibration".
-FIN_WEDGE_HALF_ANGLE = 0.0700
+FIN_WEDGE_HALF_ANGLE = 0.09281556
 
 
 @dataclass(frozen=True)

@@ -84,7 +84,8 @@ def wetted_span(direction, offset, cavity_radius, root_radius, span, width=None)
     e2 = offset[0] ** 2 + offset[1] ** 2
     disc = cavity_radius**2 - e2 + p * p
     # disc <= 0 only if the fin line misses the cavity circle (body far outside its cavity).
-    disc = bk.softplus(disc, 1.0e-8) if width is not None else bk.fmax(disc, 0.0)
+    # The floor keeps sqrt differentiable when the line is far outside the circle.
+    disc = bk.softplus(disc, 1.0e-6) + 1.0e-12 if width is not None else bk.fmax(disc, 0.0)
     r_out = p + bk.sqrt(disc)
     immersion = root_radius + span - r_out
     if width is None:

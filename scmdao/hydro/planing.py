@@ -74,7 +74,10 @@ def planing_load(
     eh2, eh3 = offset[0] / e_len, offset[1] / e_len
     e_hat = (0.0 * eh2, eh2, eh3)
     depth = e_len + radius - cavity_radius
-    h = bk.softplus(depth, opts.planing_depth_width) if smooth else bk.fmax(depth, 0.0)
+    # A floor of 1e-12 m keeps sqrt(h) differentiable where the contact is far off; the sharp
+    # model multiplies every planing load by the exact switch h_p > 0 instead.
+    h = (bk.softplus(depth, opts.planing_depth_width) if smooth else bk.fmax(depth, 0.0)) + 1e-12
+    gate = 1.0 if smooth else bk.if_else(depth > 0.0, 1.0, 0.0)
     gap_floor = opts.planing_depth_width
     delta = bk.softplus(cavity_radius - radius, gap_floor) + gap_floor
     point = (-station, 0.0, 0.0)
@@ -108,6 +111,7 @@ def planing_load(
     arm = 8.0 * k * _atan_minus_u_over_u2(u_c) + 8.0 / 3.0 * (2.0 * delta + r) * delta * u_c
     m_f = q * arm * l_p
     n2 = bk.cross((1.0, 0.0, 0.0), e_hat)
+    f_p, f_f, m_p, m_f = gate * f_p, gate * f_f, gate * m_p, gate * m_f
     force = bk.add(bk.scale(f_p, e_hat), (-f_f, 0.0, 0.0))
     moment = bk.add(bk.cross(point, force), bk.scale(m_p + m_f, n2))
     return {

@@ -1,0 +1,42 @@
+"""Control limits shared by the trim and the maneuver (values and reasons in docs/model.md)."""
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ControlLimits:
+    """
+    Bounds of the six controls.
+
+    Attributes
+    ----------
+    thrust_max : float
+        Largest thrust (N).
+    cavitator_angle_max : float
+        Largest cavitator deflection magnitude (rad).
+    fin_angle_max : float
+        Largest fin deflection magnitude (rad).
+    """
+
+    thrust_max: float = 40000.0
+    cavitator_angle_max: float = np.deg2rad(10.0)
+    fin_angle_max: float = np.deg2rad(15.0)
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0.0:
+                raise ValueError(f'control limit {f.name!r} = {v!r} must be a finite number > 0')
+
+    def bounds(self):
+        """Lower and upper bounds of the control vector, as two arrays of shape (6,)."""
+        upper = np.array([self.thrust_max, self.cavitator_angle_max] + [self.fin_angle_max] * 4)
+        lower = -upper
+        lower[0] = 0.0
+        return lower, upper
+
+
+DEFAULT_LIMITS = ControlLimits()

@@ -1,0 +1,1 @@
+"""Steady level and turning trim (SPEC section 6)."""

@@ -1,0 +1,272 @@
+"""
+The standalone lowest-thrust trim: a small NLP solved by IPOPT through CasADi.
+
+The trim has 15 unknowns and 13 residuals; as in the reference, the two free directions are
+chosen by the design problem, here by minimizing thrust (the trim that maximizes range) under
+the configurational constraints S22 to S25 and the control limits. The NLP is built once per
+(environment, options, limits) and re-solved with the design and speed as parameters.
+"""
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
+from scmdao.dynamics.limits import DEFAULT_LIMITS
+from scmdao.dynamics.loads import loads
+from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
+from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
+from scmdao.trim.residuals import (
+    N_TRIM_RESIDUALS,
+    N_TRIM_UNKNOWNS,
+    TRIM_UNKNOWNS,
+    initial_guess,
+    trim_residuals,
+    trim_state,
+    turn_rate,
+)
+
+PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS)
+#: Ratio of the largest allowed planing depth to the fuselage radius (S25).
+PLANING_DEPTH_RATIO = 0.3
+
+_X_SCALE = np.array([1, 1, 1, 100, 1, 1, 1, 1, 1, 1e4, 1, 1, 1, 1, 1], dtype=float)
+_RES_SCALE = np.array([1e3] * 6 + [100.0] * 3 + [1.0] * 3 + [100.0])
+
+
+class TrimError(ValueError):
+    """A trim that could not be found or is infeasible; the message names the reason."""
+
+
+def configuration_constraints(vehicle, unknowns):
+    """
+    Configurational quantities of a trim (SPEC S22 to S25), as a dict of expressions.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    unknowns : sequence
+        The 15 trim unknowns.
+
+    Returns
+    -------
+    dict
+        ``fin_immersion`` (4, m, must be >= 0, S23), ``cavity_clearance`` (R_veh - r_c at the
+        afterbody, m, must be <= 0, S22), ``planing_depth`` (h_p, m; S25 requires
+        h_p - 0.3 R_veh <= 0), ``planing_margin`` (h_p - 0.3 R_veh).
+    """
+    ld = loads(vehicle, trim_state(unknowns), list(unknowns[9:]))
+    return {
+        'fin_immersion': ld['fin_immersion'],
+        'cavity_clearance': ld['cavity_clearance'],
+        'planing_depth': ld['planing_depth'],
+        'planing_margin': ld['planing_depth'] - PLANING_DEPTH_RATIO * vehicle.radius,
+    }
+
+
+@lru_cache(maxsize=16)
+def _trim_nlp(env, opts, limits):
+    p = ca.SX.sym('p', len(PARAMETER_NAMES))
+    speed = ca.SX.sym('speed')
+    omega = ca.SX.sym('omega')
+    x = ca.SX.sym('x', N_TRIM_UNKNOWNS)
+    z = [x[i] * _X_SCALE[i] for i in range(N_TRIM_UNKNOWNS)]
+    veh = Vehicle({n: p[i] for i, n in enumerate(PARAMETER_NAMES)}, env=env, opts=opts)
+    res = trim_residuals(veh, speed, omega, z)
+    cc = configuration_constraints(veh, z)
+    g_res = ca.vertcat(*[res[i] / _RES_SCALE[i] for i in range(N_TRIM_RESIDUALS)])
+    g_con = ca.vertcat(
+        *[f * 100.0 for f in cc['fin_immersion']],
+        cc['cavity_clearance'] * 100.0,
+        cc['planing_margin'] * 100.0,
+    )
+    nlp = {'x': x, 'p': ca.vertcat(p, speed, omega), 'f': z[9] / 1e4, 'g': ca.vertcat(g_res, g_con)}
+    solver = ca.nlpsol(
+        'trim',
+        'ipopt',
+        nlp,
+        {
+            'ipopt.print_level': 0,
+            'print_time': False,
+            'ipopt.tol': 1e-12,
+            'ipopt.constr_viol_tol': 1e-12,
+            'ipopt.max_iter': 300,
+            'ipopt.max_wall_time': 30.0,
+            'ipopt.mu_strategy': 'adaptive',
+        },
+    )
+    lbg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.zeros(4), [-np.inf, -np.inf]])
+    ubg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.full(4, np.inf), [0.0, 0.0]])
+    lo, hi = limits.bounds()
+    lbx = np.concatenate([[-np.pi / 2, -np.pi / 3, -np.pi], [1.0, -50, -50], [-5, -5, -5], lo])
+    ubx = np.concatenate([[np.pi / 2, np.pi / 3, np.pi], [400.0, 50, 50], [5, 5, 5], hi])
+    return solver, lbg, ubg, lbx / _X_SCALE, ubx / _X_SCALE
+
+
+@dataclass
+class TrimResult:
+    """
+    A solved trim.
+
+    Attributes
+    ----------
+    success : bool
+        True if IPOPT converged and every constraint holds.
+    status : str
+        IPOPT's return status.
+    speed : float
+        V (m/s).
+    load_factor : float
+        n (1 for level flight).
+    turn_rate : float
+        Omega (rad/s).
+    unknowns : dict
+        Trim unknowns by name (SI units, angles in rad).
+    residual_norm : float
+        Euclidean norm of the 13 unscaled residuals.
+    constraints : dict
+        ``fin_immersion_1..4``, ``cavity_clearance``, ``planing_depth``, ``planing_margin`` (m).
+    iterations : int
+        IPOPT iterations.
+    """
+
+    success: bool
+    status: str
+    speed: float
+    load_factor: float
+    turn_rate: float
+    unknowns: dict
+    residual_norm: float
+    constraints: dict
+    iterations: int
+    vector: np.ndarray = field(repr=False, default=None)
+
+    @property
+    def thrust(self):
+        """Trim thrust delta_T (N)."""
+        return self.unknowns['thrust']
+
+    @property
+    def cavitator_angle(self):
+        """Cavitator deflection delta_N (rad)."""
+        return self.unknowns['cavitator_angle']
+
+    @property
+    def fin_angles(self):
+        """The four fin deflections (rad)."""
+        return [self.unknowns[f'fin_angle_{i}'] for i in range(1, 5)]
+
+    def summary(self):
+        """A short human-readable table of the trim."""
+        u = self.unknowns
+        lines = [
+            f'trim at V = {self.speed:.3f} m/s, n = {self.load_factor:.3f} '
+            f'(turn rate {np.rad2deg(self.turn_rate):.3f} deg/s): '
+            f'{"feasible" if self.success else "NOT FEASIBLE"} ({self.status})',
+            f'  thrust          {u["thrust"]:12.2f} N',
+            f'  cavitator angle {np.rad2deg(u["cavitator_angle"]):12.4f} deg',
+            '  fin angles      '
+            + '  '.join(f'{np.rad2deg(a):8.4f}' for a in self.fin_angles)
+            + ' deg',
+            f'  roll, pitch, yaw {np.rad2deg(u["roll"]):9.4f} {np.rad2deg(u["pitch"]):9.4f} '
+            f'{np.rad2deg(u["yaw"]):9.4f} deg',
+            f'  u, v, w         {u["u"]:10.4f} {u["v"]:10.4f} {u["w"]:10.4f} m/s',
+            f'  residual norm   {self.residual_norm:12.3e}',
+        ]
+        for k, v in self.constraints.items():
+            lines.append(f'  {k:22s}{v * 1000:10.3f} mm')
+        return '\n'.join(lines)
+
+
+def _design_params(design):
+    d = design if isinstance(design, Design) else make_design(design)
+    return d, np.array([getattr(d, n) for n in PARAMETER_NAMES])
+
+
+def trim(
+    design=None,
+    speed=None,
+    load_factor=1.0,
+    env=DEFAULT_ENVIRONMENT,
+    opts=DEFAULT_OPTIONS,
+    limits=DEFAULT_LIMITS,
+    guess=None,
+    raise_on_failure=True,
+):
+    """
+    Find the lowest-thrust trim of a design in level flight or in a level turn.
+
+    Parameters
+    ----------
+    design : Design, Mapping or None
+        The vehicle (nominal if None).
+    speed : float or None
+        Flight speed (m/s); default the design's ``speed``.
+    load_factor : float
+        Load factor n >= 1 of a level turn; 1 is straight level flight.
+    env : Environment
+        Operating environment.
+    opts : ModelOptions
+        Model options.
+    limits : ControlLimits
+        Control bounds.
+    guess : array_like or None
+        Starting point of the 15 trim unknowns.
+    raise_on_failure : bool
+        Raise `TrimError` when no feasible trim is found (default); otherwise return the
+        result with ``success=False``.
+
+    Returns
+    -------
+    TrimResult
+        The trim.
+    """
+    d, p = _design_params(design)
+    speed = d.speed if speed is None else float(speed)
+    if not np.isfinite(speed) or speed <= 0:
+        raise ValueError(f'speed = {speed} m/s must be a finite number > 0')
+    if not np.isfinite(load_factor) or load_factor < 1.0:
+        raise ValueError(f'load_factor = {load_factor} must be a number >= 1')
+    omega = float(turn_rate(speed, load_factor, env.gravity))
+    solver, lbg, ubg, lbx, ubx = _trim_nlp(env, opts, limits)
+    z0 = initial_guess(speed, omega=omega) if guess is None else np.asarray(guess, float)
+    pp = np.concatenate([p, [speed, omega]])
+    sol = solver(x0=z0 / _X_SCALE, p=pp, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
+    stats = solver.stats()
+    z = np.asarray(sol['x']).ravel() * _X_SCALE
+    veh = Vehicle(d.as_dict(), env=env, opts=opts)
+    res = np.array([float(r) for r in trim_residuals(veh, speed, omega, list(z))])
+    cc = configuration_constraints(veh, list(z))
+    cons = {f'fin_immersion_{i + 1}': float(v) for i, v in enumerate(cc['fin_immersion'])}
+    cons.update({k: float(cc[k]) for k in ('cavity_clearance', 'planing_depth', 'planing_margin')})
+    feasible = (
+        min(cons[f'fin_immersion_{i}'] for i in range(1, 5)) >= -1e-9
+        and cons['cavity_clearance'] <= 1e-9
+        and cons['planing_margin'] <= 1e-9
+    )
+    resnorm = float(np.linalg.norm(res))
+    ok = bool(stats['success']) and feasible and resnorm < 1e-6
+    result = TrimResult(
+        success=ok,
+        status=stats['return_status'],
+        speed=speed,
+        load_factor=float(load_factor),
+        turn_rate=omega,
+        unknowns={n: float(z[i]) for i, n in enumerate(TRIM_UNKNOWNS)},
+        residual_norm=resnorm,
+        constraints=cons,
+        iterations=int(stats['iter_count']),
+        vector=z,
+    )
+    if not ok and raise_on_failure:
+        worst = {k: round(v, 6) for k, v in cons.items()}
+        raise TrimError(
+            f'no feasible trim for V = {speed} m/s, n = {load_factor}: IPOPT status '
+            f'{stats["return_status"]!r}, residual norm {resnorm:.3e}, constraints {worst} '
+            f'(fin immersions must be >= 0, cavity_clearance and planing_margin <= 0); '
+            f'design {dict(d.as_dict())}'
+        )
+    return result
