@@ -68,7 +68,7 @@ def configuration_constraints(vehicle, unknowns):
 
 
 @lru_cache(maxsize=16)
-def _trim_nlp(env, opts, limits):
+def _trim_nlp(env, opts, limits, constrained=True):
     p = ca.SX.sym('p', len(PARAMETER_NAMES))
     speed = ca.SX.sym('speed')
     omega = ca.SX.sym('omega')
@@ -83,13 +83,15 @@ def _trim_nlp(env, opts, limits):
         cc['cavity_clearance'] * 100.0,
         cc['planing_margin'] * 100.0,
     )
-    nlp = {'x': x, 'p': ca.vertcat(p, speed, omega), 'f': z[9] / 1e4, 'g': ca.vertcat(g_res, g_con)}
+    g = ca.vertcat(g_res, g_con) if constrained else g_res
+    nlp = {'x': x, 'p': ca.vertcat(p, speed, omega), 'f': z[9] / 1e4, 'g': g}
     solver = ca.nlpsol(
         'trim',
         'ipopt',
         nlp,
         {
             'ipopt.print_level': 0,
+            'ipopt.sb': 'yes',
             'print_time': False,
             'ipopt.tol': 1e-12,
             'ipopt.constr_viol_tol': 1e-12,
@@ -100,6 +102,8 @@ def _trim_nlp(env, opts, limits):
     )
     lbg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.zeros(4), [-np.inf, -np.inf]])
     ubg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.full(4, np.inf), [0.0, 0.0]])
+    if not constrained:
+        lbg, ubg = lbg[:N_TRIM_RESIDUALS], ubg[:N_TRIM_RESIDUALS]
     lo, hi = limits.bounds()
     lbx = np.concatenate([[-np.pi / 2, -np.pi / 3, -np.pi], [1.0, -50, -50], [-5, -5, -5], lo])
     ubx = np.concatenate([[np.pi / 2, np.pi / 3, np.pi], [400.0, 50, 50], [5, 5, 5], hi])
@@ -131,6 +135,10 @@ class TrimResult:
         ``fin_immersion_1..4``, ``cavity_clearance``, ``planing_depth``, ``planing_margin`` (m).
     iterations : int
         IPOPT iterations.
+    feasible : bool
+        True if the configurational constraints hold (whether or not they were imposed).
+    vector : ndarray
+        The 15 trim unknowns in `TRIM_UNKNOWNS` order.
     """
 
     success: bool
@@ -142,6 +150,7 @@ class TrimResult:
     residual_norm: float
     constraints: dict
     iterations: int
+    feasible: bool = True
     vector: np.ndarray = field(repr=False, default=None)
 
     @property
@@ -194,6 +203,7 @@ def trim(
     opts=DEFAULT_OPTIONS,
     limits=DEFAULT_LIMITS,
     guess=None,
+    constrained=True,
     raise_on_failure=True,
 ):
     """
@@ -215,6 +225,10 @@ def trim(
         Control bounds.
     guess : array_like or None
         Starting point of the 15 trim unknowns.
+    constrained : bool
+        Impose the configurational constraints S22, S23, S25 (default). With False only the
+        residuals and the control limits are imposed, and ``success`` then means a converged
+        trim whose constraint values (reported) may be violated: what a design-space map needs.
     raise_on_failure : bool
         Raise `TrimError` when no feasible trim is found (default); otherwise return the
         result with ``success=False``.
@@ -231,7 +245,7 @@ def trim(
     if not np.isfinite(load_factor) or load_factor < 1.0:
         raise ValueError(f'load_factor = {load_factor} must be a number >= 1')
     omega = float(turn_rate(speed, load_factor, env.gravity))
-    solver, lbg, ubg, lbx, ubx = _trim_nlp(env, opts, limits)
+    solver, lbg, ubg, lbx, ubx = _trim_nlp(env, opts, limits, bool(constrained))
     z0 = initial_guess(speed, omega=omega) if guess is None else np.asarray(guess, float)
     pp = np.concatenate([p, [speed, omega]])
     sol = solver(x0=z0 / _X_SCALE, p=pp, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
@@ -248,7 +262,7 @@ def trim(
         and cons['planing_margin'] <= 1e-9
     )
     resnorm = float(np.linalg.norm(res))
-    ok = bool(stats['success']) and feasible and resnorm < 1e-6
+    ok = bool(stats['success']) and (feasible or not constrained) and resnorm < 1e-6
     result = TrimResult(
         success=ok,
         status=stats['return_status'],

@@ -1,0 +1,1 @@
+"""Mission performance: Breguet range (SPEC section 8)."""

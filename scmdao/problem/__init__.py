@@ -1,0 +1,1 @@
+"""Case files, the assembled OpenMDAO problem and the studies (SPEC sections 8, 9)."""

@@ -1,0 +1,221 @@
+"""
+The assembled OpenMDAO problem of a case (SPEC section 8).
+
+    design (IVC) -> geometry -> cavity -> level_trim [-> turn_trim] -> range
+
+Every design variable and fixed parameter is promoted under its physical name; the trim unknowns
+live in each trim group (``level_trim.thrust``, ``turn_trim.attitude``, ...) and are driver
+design variables, with the trim residuals as equality constraints, as in the reference.
+"""
+
+import numpy as np
+import openmdao.api as om
+
+from scmdao.cavity.cavity_comp import Cavity
+from scmdao.dynamics.limits import DEFAULT_LIMITS
+from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
+from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
+from scmdao.geometry.geometry_comp import GeometryMass
+from scmdao.performance.breguet import BreguetRange
+from scmdao.trim.residuals import initial_guess, turn_rate
+from scmdao.trim.solve import TrimError, trim
+from scmdao.trim.trim_comp import TRIM_INPUTS, Trim
+
+_DESIGN_UNITS = {n: DESIGN_VARIABLES[n][1] for n in DESIGN_VARIABLES}
+_DESIGN_UNITS.update({n: 'm' for n in FIXED_PARAMETERS})
+
+#: Scaling references of the trim unknowns and residuals.
+_TRIM_REF = {
+    'attitude': [1.0, 0.01, 1.0],
+    'body_velocity': [100.0, 1.0, 1.0],
+    'body_rates': 0.1,
+    'thrust': 1e4,
+    'cavitator_angle': 0.1,
+    'fin_angles': 0.01,
+}
+_RESIDUAL_REF = {
+    'force_residual': 1e3,
+    'moment_residual': 1e3,
+    'velocity_residual': 10.0,
+    'rate_residual': 0.1,
+    'sideslip': 10.0,
+}
+
+
+class TrimGroup(om.Group):
+    """A flight condition: its trim unknowns (an IVC) and its `Trim` component."""
+
+    def initialize(self):
+        """Declare options."""
+        self.options.declare(
+            'load_factor',
+            types=(int, float),
+            default=1.0,
+            lower=1.0,
+            desc='load factor n (1 for straight level flight)',
+        )
+        self.options.declare('environment', desc='Environment', recordable=False)
+        self.options.declare(
+            'model_options', default=DEFAULT_OPTIONS, recordable=False, desc='ModelOptions'
+        )
+
+    def setup(self):
+        """Add the unknowns and the residual component."""
+        ivc = self.add_subsystem('unknowns', om.IndepVarComp(), promotes=['*'])
+        for n, (size, units, desc) in TRIM_INPUTS.items():
+            ivc.add_output(n, val=np.zeros(size), units=units, desc=desc)
+        self.add_subsystem(
+            'trim',
+            Trim(
+                load_factor=self.options['load_factor'],
+                environment=self.options['environment'],
+                model_options=self.options['model_options'],
+            ),
+            promotes=['*'],
+        )
+
+
+def _trim_start(case, load_factor):
+    """Start values of a trim's unknowns: the standalone lowest-thrust trim where it exists."""
+    env = case.environment
+    for constrained in (True, False):
+        try:
+            r = trim(case.design, load_factor=load_factor, env=env, constrained=constrained)
+            return r.vector
+        except TrimError:
+            continue
+    speed = case.design['speed']
+    return initial_guess(speed, omega=turn_rate(speed, load_factor, env.gravity))
+
+
+def _set_trim(prob, group, z):
+    prob.set_val(f'{group}.attitude', z[0:3])
+    prob.set_val(f'{group}.body_velocity', z[3:6])
+    prob.set_val(f'{group}.body_rates', z[6:9])
+    prob.set_val(f'{group}.thrust', z[9])
+    prob.set_val(f'{group}.cavitator_angle', z[10])
+    prob.set_val(f'{group}.fin_angles', z[11:15])
+
+
+def _add_trim_design(model, group, limits):
+    lo, hi = limits.bounds()
+    model.add_design_var(
+        f'{group}.attitude',
+        lower=[-np.pi / 2, -0.5, -np.pi],
+        upper=[np.pi / 2, 0.5, np.pi],
+        ref=_TRIM_REF['attitude'],
+    )
+    model.add_design_var(
+        f'{group}.body_velocity',
+        lower=[1.0, -50.0, -50.0],
+        upper=[400.0, 50.0, 50.0],
+        ref=_TRIM_REF['body_velocity'],
+    )
+    model.add_design_var(f'{group}.body_rates', lower=-5.0, upper=5.0, ref=_TRIM_REF['body_rates'])
+    # thrust stays away from 0 so that the Breguet range (1/thrust) stays finite on any step
+    model.add_design_var(
+        f'{group}.thrust', lower=max(lo[0], 1000.0), upper=hi[0], ref=_TRIM_REF['thrust']
+    )
+    model.add_design_var(
+        f'{group}.cavitator_angle', lower=lo[1], upper=hi[1], ref=_TRIM_REF['cavitator_angle']
+    )
+    model.add_design_var(
+        f'{group}.fin_angles', lower=lo[2:], upper=hi[2:], ref=_TRIM_REF['fin_angles']
+    )
+    for name, ref in _RESIDUAL_REF.items():
+        model.add_constraint(f'{group}.{name}', equals=0.0, ref=ref)
+
+
+def build_problem(
+    case,
+    model_options=DEFAULT_OPTIONS,
+    limits=DEFAULT_LIMITS,
+    driver=True,
+    recorder=None,
+    name=None,
+    reports=False,
+):
+    """
+    Build the OpenMDAO problem of a case.
+
+    Parameters
+    ----------
+    case : Case
+        The validated case (see `scmdao.problem.case.load_case`).
+    model_options : ModelOptions
+        Modelling options.
+    limits : ControlLimits
+        Control bounds of the trims.
+    driver : bool
+        Attach the case's driver (ScipyOptimizeDriver SLSQP).
+    recorder : om.CaseRecorder or None
+        Recorder to attach to the driver (design variables, objective, constraints and all
+        outputs of the model).
+    name : str or None
+        Problem name (default: the case name).
+    reports : bool
+        OpenMDAO reports (off by default).
+
+    Returns
+    -------
+    om.Problem
+        The set-up problem, with the start design and trims loaded.
+    """
+    env = case.environment
+    prob = om.Problem(name=name or case.name, reports=reports)
+    model = prob.model
+    ivc = model.add_subsystem('design', om.IndepVarComp(), promotes=['*'])
+    for n, units in _DESIGN_UNITS.items():
+        desc = DESIGN_VARIABLES[n][2] if n in DESIGN_VARIABLES else FIXED_PARAMETERS[n][1]
+        ivc.add_output(n, val=case.design[n], units=units, desc=desc)
+    model.add_subsystem('geometry', GeometryMass(), promotes=['*'])
+    model.add_subsystem('cavity', Cavity(environment=env), promotes=['*'])
+    conditions = [('level_trim', 1.0)]
+    if case.turn_load_factor is not None:
+        conditions.append(('turn_trim', case.turn_load_factor))
+    shared = [*_DESIGN_UNITS, 'mass', 'x_cm', 'inertia_axial', 'inertia_transverse']
+    for group, n in conditions:
+        model.add_subsystem(
+            group,
+            TrimGroup(load_factor=n, environment=env, model_options=model_options),
+            promotes_inputs=shared,
+        )
+    model.add_subsystem(
+        'performance', BreguetRange(), promotes_inputs=['speed', 'mass'], promotes_outputs=['range']
+    )
+    model.connect('level_trim.thrust', 'performance.thrust')
+
+    for n, (lo, hi) in case.bounds.items():
+        model.add_design_var(n, lower=lo, upper=hi, ref0=lo, ref=hi)
+    for group, _ in conditions:
+        _add_trim_design(model, group, limits)
+        if case.configurational:
+            model.add_constraint(f'{group}.fin_immersion', lower=0.0, ref=0.1)
+            model.add_constraint(f'{group}.planing_margin', upper=0.0, ref=0.01)
+    if case.configurational:
+        model.add_constraint('cavity_clearance', upper=0.0, ref=0.01)
+        if 'fin_root_x' in case.bounds or {'cone_length', 'length', 'aft_length'} & set(
+            case.bounds
+        ):
+            model.add_constraint('fin_root_margin', lower=0.0, ref=1.0)
+    if case.mass_bounds is not None:
+        model.add_constraint(
+            'mass', lower=case.mass_bounds[0], upper=case.mass_bounds[1], ref=150.0
+        )
+    for k, (lo, hi) in case.ratio_bounds.items():
+        model.add_constraint(k, lower=lo, upper=hi)
+    model.add_objective('range', ref=-1000.0)
+
+    if driver:
+        prob.driver = om.ScipyOptimizeDriver(
+            optimizer='SLSQP', maxiter=case.driver['maxiter'], tol=case.driver['tol'], disp=False
+        )
+        if recorder is not None:
+            prob.driver.add_recorder(recorder)
+            ro = prob.driver.recording_options
+            ro['includes'] = ['*']
+            ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
+    prob.setup()
+    for group, n in conditions:
+        _set_trim(prob, group, _trim_start(case, n))
+    return prob

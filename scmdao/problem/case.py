@@ -1,0 +1,286 @@
+"""
+Case files: a study described in TOML, validated before any analysis.
+
+A case names the free design variables with their bounds, the values of everything else, the
+constraints switched on, and the driver. Every error names the key at fault and what is allowed.
+See ``cases/*.toml`` for examples and docs/cases.md for the full schema.
+"""
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from scmdao.cavity.environment import Environment
+from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
+
+DRIVERS = ('SLSQP',)
+_TOP_KEYS = {
+    'name',
+    'description',
+    'environment',
+    'design',
+    'design_variables',
+    'constraints',
+    'driver',
+}
+_CONSTRAINT_KEYS = {
+    'configurational',
+    'mass',
+    'cone_length_ratio',
+    'aft_length_ratio',
+    'turn',
+    'maneuver',
+}
+_DRIVER_KEYS = {'name', 'maxiter', 'tol'}
+_ENV_KEYS = set(Environment.__dataclass_fields__)
+
+
+class CaseError(ValueError):
+    """A malformed case file; the message names the key and what is allowed."""
+
+
+def _num(key, value, positive=False, minimum=None):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CaseError(f'{key} = {value!r} must be a number')
+    v = float(value)
+    if not math.isfinite(v):
+        raise CaseError(f'{key} = {v} must be finite')
+    if positive and v <= 0.0:
+        raise CaseError(f'{key} = {v} must be > 0')
+    if minimum is not None and v < minimum:
+        raise CaseError(f'{key} = {v} must be >= {minimum}')
+    return v
+
+
+def _table(key, value):
+    if not isinstance(value, dict):
+        raise CaseError(f'[{key}] must be a table, got {type(value).__name__}')
+    return value
+
+
+def _unknown(where, given, allowed):
+    extra = sorted(set(given) - set(allowed))
+    if extra:
+        raise CaseError(f'unknown key(s) {extra} in {where}; allowed: {sorted(allowed)}')
+
+
+def _pair(key, value):
+    if not (isinstance(value, (list, tuple)) and len(value) == 2):
+        raise CaseError(f'{key} = {value!r} must be a [lower, upper] pair')
+    lo, hi = _num(f'{key}[0]', value[0]), _num(f'{key}[1]', value[1])
+    if lo > hi:
+        raise CaseError(f'{key}: lower {lo} > upper {hi}')
+    return lo, hi
+
+
+@dataclass
+class Case:
+    """
+    A validated study description.
+
+    Attributes
+    ----------
+    name : str
+        Case name (used for output and N2 file names).
+    description : str
+        One line on what the study is.
+    design : dict
+        Start (and fixed) values of all design variables and fixed parameters.
+    bounds : dict
+        Free design variables: name -> (lower, upper).
+    environment : Environment
+        Operating environment.
+    configurational : bool
+        Enforce S22, S23, S25 (and the fin-station bound).
+    mass_bounds : tuple or None
+        (lower, upper) of the vehicle mass (kg).
+    ratio_bounds : dict
+        'cone_length_ratio' / 'aft_length_ratio' -> (lower, upper) relative to L_veh.
+    turn_load_factor : float or None
+        Load factor of the turning-trim constraint, or None when off.
+    maneuver : dict or None
+        Maneuver constraint settings (``max_time`` s, ``heading_change_deg``), or None.
+    driver : dict
+        ``name``, ``maxiter``, ``tol``.
+    source : str or None
+        Path of the file the case came from.
+    """
+
+    name: str
+    description: str = ''
+    design: dict = field(default_factory=dict)
+    bounds: dict = field(default_factory=dict)
+    environment: Environment = field(default_factory=Environment)
+    configurational: bool = True
+    mass_bounds: tuple = None
+    ratio_bounds: dict = field(default_factory=dict)
+    turn_load_factor: float = None
+    maneuver: dict = None
+    driver: dict = field(default_factory=lambda: {'name': 'SLSQP', 'maxiter': 200, 'tol': 1e-9})
+    source: str = None
+
+
+def case_from_dict(data, name='case', source=None):
+    """
+    Validate a case given as a mapping (the parsed TOML).
+
+    Parameters
+    ----------
+    data : dict
+        The case.
+    name : str
+        Default name if the mapping has none.
+    source : str or None
+        Where the data came from, for messages.
+
+    Returns
+    -------
+    Case
+        The validated case.
+
+    Raises
+    ------
+    CaseError
+        On an unknown key, a missing or mistyped value, inconsistent bounds, or a start design
+        outside its bounds.
+    """
+    where = f' ({source})' if source else ''
+    _unknown(f'the case{where}', data, _TOP_KEYS)
+    cname = data.get('name', name)
+    if not isinstance(cname, str) or not cname or any(c in cname for c in '/\\ '):
+        raise CaseError(f'name = {cname!r} must be a non-empty string without spaces or slashes')
+    desc = data.get('description', '')
+    if not isinstance(desc, str):
+        raise CaseError(f'description = {desc!r} must be a string')
+
+    env_t = _table('environment', data.get('environment', {}))
+    _unknown('[environment]', env_t, _ENV_KEYS)
+    try:
+        env = Environment(**{k: _num(f'environment.{k}', v) for k, v in env_t.items()})
+    except ValueError as err:
+        raise CaseError(str(err)) from None
+
+    allowed = (*DESIGN_VARIABLES, *FIXED_PARAMETERS)
+    des_t = _table('design', data.get('design', {}))
+    _unknown('[design]', des_t, allowed)
+    design_values = {k: _num(f'design.{k}', v, positive=True) for k, v in des_t.items()}
+    try:
+        design = make_design(design_values).as_dict()
+    except ValueError as err:
+        raise CaseError(f'[design]: {err}') from None
+
+    dv_t = _table('design_variables', data.get('design_variables', {}))
+    _unknown('[design_variables]', dv_t, DESIGN_VARIABLES)
+    bounds = {}
+    for k, spec in dv_t.items():
+        spec = _table(f'design_variables.{k}', spec)
+        _unknown(f'[design_variables.{k}]', spec, {'lower', 'upper'})
+        for b in ('lower', 'upper'):
+            if b not in spec:
+                raise CaseError(f'design_variables.{k}.{b} is missing')
+        lo = _num(f'design_variables.{k}.lower', spec['lower'], positive=True)
+        hi = _num(f'design_variables.{k}.upper', spec['upper'], positive=True)
+        if lo > hi:
+            raise CaseError(f'design_variables.{k}: lower {lo} > upper {hi}')
+        if not lo <= design[k] <= hi:
+            raise CaseError(
+                f'design.{k} = {design[k]} is outside its bounds [{lo}, {hi}] '
+                f'(design_variables.{k})'
+            )
+        bounds[k] = (lo, hi)
+    if not bounds:
+        raise CaseError('[design_variables] must name at least one free design variable')
+
+    con_t = _table('constraints', data.get('constraints', {}))
+    _unknown('[constraints]', con_t, _CONSTRAINT_KEYS)
+    configurational = con_t.get('configurational', True)
+    if not isinstance(configurational, bool):
+        raise CaseError(f'constraints.configurational = {configurational!r} must be true/false')
+    mass = _pair('constraints.mass', con_t['mass']) if 'mass' in con_t else None
+    if mass is not None and mass[0] <= 0.0:
+        raise CaseError(f'constraints.mass lower bound {mass[0]} kg must be > 0')
+    ratios = {}
+    for k in ('cone_length_ratio', 'aft_length_ratio'):
+        if k in con_t:
+            lo, hi = _pair(f'constraints.{k}', con_t[k])
+            if not 0.0 < lo <= hi < 1.0:
+                raise CaseError(f'constraints.{k} = [{lo}, {hi}] must lie inside (0, 1)')
+            ratios[k] = (lo, hi)
+    turn = None
+    if 'turn' in con_t:
+        t = _table('constraints.turn', con_t['turn'])
+        _unknown('[constraints.turn]', t, {'load_factor'})
+        if 'load_factor' not in t:
+            raise CaseError('constraints.turn.load_factor is missing')
+        turn = _num('constraints.turn.load_factor', t['load_factor'])
+        if turn < 1.0:
+            raise CaseError(f'constraints.turn.load_factor = {turn} must be >= 1 (level turn)')
+    maneuver = None
+    if 'maneuver' in con_t:
+        m = _table('constraints.maneuver', con_t['maneuver'])
+        _unknown('[constraints.maneuver]', m, {'max_time', 'heading_change_deg', 'intervals'})
+        if 'max_time' not in m:
+            raise CaseError('constraints.maneuver.max_time is missing')
+        maneuver = {
+            'max_time': _num('constraints.maneuver.max_time', m['max_time'], positive=True),
+            'heading_change_deg': _num(
+                'constraints.maneuver.heading_change_deg',
+                m.get('heading_change_deg', 40.0),
+                positive=True,
+            ),
+        }
+        if 'intervals' in m:
+            n = m['intervals']
+            if isinstance(n, bool) or not isinstance(n, int) or n < 4:
+                raise CaseError(f'constraints.maneuver.intervals = {n!r} must be an integer >= 4')
+            maneuver['intervals'] = n
+
+    drv_t = _table('driver', data.get('driver', {}))
+    _unknown('[driver]', drv_t, _DRIVER_KEYS)
+    dname = drv_t.get('name', 'SLSQP')
+    if dname not in DRIVERS:
+        raise CaseError(f'driver.name = {dname!r} is not a known driver; allowed: {list(DRIVERS)}')
+    maxiter = drv_t.get('maxiter', 200)
+    if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:
+        raise CaseError(f'driver.maxiter = {maxiter!r} must be an integer >= 1')
+    tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
+
+    return Case(
+        name=cname,
+        description=desc,
+        design=design,
+        bounds=bounds,
+        environment=env,
+        configurational=configurational,
+        mass_bounds=mass,
+        ratio_bounds=ratios,
+        turn_load_factor=turn,
+        maneuver=maneuver,
+        driver={'name': dname, 'maxiter': maxiter, 'tol': tol},
+        source=source,
+    )
+
+
+def load_case(path):
+    """
+    Read and validate a case file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file.
+
+    Returns
+    -------
+    Case
+        The validated case.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise CaseError(f'case file {str(path)!r} does not exist')
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f'case file {str(path)!r} is not valid TOML: {err}') from None
+    return case_from_dict(data, name=path.stem, source=str(path))
