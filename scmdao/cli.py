@@ -1,0 +1,196 @@
+"""The ``scmdao`` command line: ``scmdao {info,trim,run,map} ...``."""
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def _info(args):
+    from scmdao.api import loads, mass_properties, nominal_design, trim, vehicle_from_design
+    from scmdao.cavity import cavity as cav
+    from scmdao.cavity.environment import Environment
+    from scmdao.trim.residuals import trim_state
+
+    env = Environment()
+    d = nominal_design()
+    mp = mass_properties(d)
+    sigma = cav.cavitation_number(d['speed'], env)
+    print('Nominal vehicle (SPEC Table I)')
+    print(
+        f'  mass {mp.mass:.3f} kg, mass centre {mp.x_cm:.4f} m aft of the nose '
+        f'(reference 2.31 m), density {mp.density:.2f} kg/m^3'
+    )
+    print(
+        f'  inertia about the nose: axial {mp.inertia_axial:.4f}, transverse '
+        f'{mp.inertia_transverse:.2f} kg m^2; about the mass centre '
+        f'{mp.inertia_cm[1, 1]:.2f} kg m^2'
+    )
+    print(f'Cavity at V = {d["speed"]} m/s, depth {env.depth} m, p_c = {env.cavity_pressure} Pa')
+    print(
+        f'  sigma {sigma:.5f}, C_d {cav.drag_coefficient(sigma):.5f}, r_max '
+        f'{cav.max_radius(d["cavitator_diameter"], sigma):.4f} m, L_k '
+        f'{cav.half_length(d["cavitator_diameter"], sigma):.4f} m'
+    )
+    for label, x in (('fins', d['fin_root_x']), ('afterbody', d['length'] - d['aft_length'])):
+        print(
+            f'  r_c at the {label} (x = {x:.3f} m): '
+            f'{cav.section_radius(d["cavitator_diameter"], sigma, x):.4f} m'
+        )
+    tr = trim(d, env=env)
+    print(tr.summary())
+    ld = loads(vehicle_from_design(d, env), trim_state(list(tr.vector)), list(tr.vector[9:]))
+    print('Loads at the nominal level trim (body axes, N and N m about the nose):')
+    for k in ld['forces']:
+        f, m = np.array(ld['forces'][k], float), np.array(ld['moments'][k], float)
+        print(
+            f'  {k:10s} force {np.array2string(f, precision=2, suppress_small=True):34s} '
+            f'moment {np.array2string(m, precision=2, suppress_small=True)}'
+        )
+    print(f'  range {1000.0 * d["speed"] * mp.mass / tr.thrust:.2f} m (reference 638.7 m)')
+    return 0
+
+
+def _trim(args):
+    from scmdao.api import load_case, trim
+
+    case = load_case(args.case)
+    r = trim(
+        case.design,
+        speed=args.speed,
+        load_factor=args.load_factor,
+        env=case.environment,
+        raise_on_failure=False,
+    )
+    print(r.summary())
+    if args.json:
+        Path(args.json).write_text(
+            json.dumps(
+                {
+                    'success': r.success,
+                    'status': r.status,
+                    'speed': r.speed,
+                    'load_factor': r.load_factor,
+                    'turn_rate': r.turn_rate,
+                    'unknowns': r.unknowns,
+                    'residual_norm': r.residual_norm,
+                    'constraints': r.constraints,
+                },
+                indent=2,
+            )
+        )
+    return 0 if r.success else 2
+
+
+def _run(args):
+    from scmdao.api import load_case, run_study
+
+    case = load_case(args.case)
+    out = args.out or os.path.join('out', case.name)
+    s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir)
+    report = Path(out) / 'report.md'
+    text = report.read_text()
+    start = text.find('## Performance')
+    print(text[start : text.find('## Constraints')].strip())
+    print(
+        f'\n{case.name}: {"success" if s["success"] else "FAILED"}; wrote {out}/summary.json, '
+        f'{out}/report.md, {out}/cases.sql'
+    )
+    return 0 if s['success'] else 1
+
+
+def _map(args):
+    from scmdao.api import level_flight_map, load_case, plot_level_flight_map
+
+    case = load_case(args.case)
+    try:
+        nx, ny = (int(v) for v in args.grid.lower().split('x'))
+    except ValueError:
+        raise SystemExit(f'--grid {args.grid!r} must be NxM, e.g. 21x21') from None
+    if nx < 2 or ny < 2:
+        raise SystemExit(f'--grid {args.grid!r}: both sizes must be >= 2')
+    xn, yn = args.x, args.y
+    bounds = dict(case.bounds)
+    for n in (xn, yn):
+        if n not in bounds:
+            raise SystemExit(
+                f'map variable {n!r} is not a design variable of {case.name}; '
+                f'free variables: {sorted(bounds)}'
+            )
+    xs = np.linspace(*bounds[xn], nx)
+    ys = np.linspace(*bounds[yn], ny)
+    out = Path(args.out or os.path.join('out', f'{case.name}_map'))
+    out.mkdir(parents=True, exist_ok=True)
+
+    def progress(done, total):
+        if not args.quiet and (done % max(1, total // 20) == 0 or done == total):
+            print(f'  {done}/{total} points', flush=True)
+
+    data = level_flight_map(case.design, xn, xs, yn, ys, case.environment, progress=progress)
+    np.savez(out / 'level_map.npz', **{k: v for k, v in data.items() if k != 'errors'})
+    (out / 'level_map_errors.json').write_text(json.dumps(data['errors'], indent=1))
+    plot_level_flight_map(data, out / 'level_map.png')
+    print(
+        f'{int(data["feasible"].sum())} feasible, {int((~data["converged"]).sum())} failed '
+        f'of {nx * ny} points; wrote {out}/level_map.png, level_map.npz'
+    )
+    return 0
+
+
+def main(argv=None):
+    """
+    Entry point of the ``scmdao`` command.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status.
+    """
+    os.environ.setdefault('OPENMDAO_REPORTS', '0')
+    parser = argparse.ArgumentParser(
+        prog='scmdao',
+        description='Configuration optimization of a supercavitating vehicle with OpenMDAO.',
+    )
+    sub = parser.add_subparsers(dest='command', required=True)
+    p = sub.add_parser('info', help='nominal vehicle: mass properties, cavity, trim and loads')
+    p.set_defaults(func=_info)
+    p = sub.add_parser('trim', help="lowest-thrust trim of a case's start design")
+    p.add_argument('case', help='case file (TOML)')
+    p.add_argument('--speed', type=float, default=None, help="speed (m/s); default the case's")
+    p.add_argument('--load-factor', type=float, default=1.0, help='load factor of a level turn')
+    p.add_argument('--json', default=None, help='also write the trim to this JSON file')
+    p.set_defaults(func=_trim)
+    p = sub.add_parser('run', help='run a study: driver, recorder, summary, report, N2')
+    p.add_argument('case', help='case file (TOML)')
+    p.add_argument('--out', default=None, help='output directory (default out/<case>)')
+    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    p.add_argument('--n2-dir', default='n2_diagrams', help='directory of the N2 diagram')
+    p.set_defaults(func=_run)
+    p = sub.add_parser('map', help='level-flight design-space map over two design variables')
+    p.add_argument('case', help='case file (TOML)')
+    p.add_argument('--grid', default='21x21', help='NxM grid (default 21x21)')
+    p.add_argument('--x', default='cavitator_diameter', help='first map variable')
+    p.add_argument('--y', default='speed', help='second map variable')
+    p.add_argument('--out', default=None, help='output directory (default out/<case>_map)')
+    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    p.set_defaults(func=_map)
+    args = parser.parse_args(argv)
+    from scmdao.problem.case import CaseError
+
+    try:
+        return args.func(args)
+    except CaseError as err:
+        print(f'scmdao: error in case: {err}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

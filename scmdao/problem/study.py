@@ -1,0 +1,305 @@
+"""
+Running a study: the driver, the recorder, and the summary and report a user compares.
+
+`run_study` writes into the output directory ``cases.sql`` (the driver's SqliteRecorder),
+``summary.json`` and ``report.md``, and an N2 diagram to ``n2_diagrams/<case>.html``.
+"""
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import openmdao.api as om
+
+from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
+from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
+from scmdao.geometry.mass import mass_properties
+from scmdao.performance.breguet import breguet_range
+from scmdao.problem.builder import build_problem
+from scmdao.problem.progress import ProgressRecorder, constraint_violations
+from scmdao.trim.solve import TrimError, trim
+
+#: Constraint tolerance (in each constraint's own units) for a study to count as a success.
+FEASIBILITY_TOL = 1e-6
+
+
+def performance(design, env, opts=DEFAULT_OPTIONS):
+    """
+    Level-flight performance of a design from its standalone lowest-thrust trim.
+
+    Parameters
+    ----------
+    design : Mapping
+        The design.
+    env : Environment
+        Operating environment.
+    opts : ModelOptions
+        Model options.
+
+    Returns
+    -------
+    dict
+        ``range_m``, ``speed_mps``, ``thrust_N``, ``mass_kg`` and ``trim_feasible``; ``None``
+        values (and the reason under ``error``) when no feasible trim exists.
+    """
+    mp = mass_properties(design)
+    try:
+        tr = trim(design, env=env, opts=opts)
+    except TrimError as err:
+        return {
+            'range_m': None,
+            'speed_mps': design['speed'],
+            'thrust_N': None,
+            'mass_kg': mp.mass,
+            'trim_feasible': False,
+            'error': str(err),
+        }
+    return {
+        'range_m': float(breguet_range(design['speed'], mp.mass, tr.thrust)),
+        'speed_mps': float(design['speed']),
+        'thrust_N': float(tr.thrust),
+        'mass_kg': float(mp.mass),
+        'trim_feasible': True,
+    }
+
+
+def _controls(prob, group):
+    return {
+        'thrust_N': float(prob.get_val(f'{group}.thrust')[0]),
+        'cavitator_deg': float(np.rad2deg(prob.get_val(f'{group}.cavitator_angle')[0])),
+        'fin_deg': [float(a) for a in np.rad2deg(prob.get_val(f'{group}.fin_angles'))],
+        'attitude_deg': [float(a) for a in np.rad2deg(prob.get_val(f'{group}.attitude'))],
+    }
+
+
+def _tolist(v):
+    v = np.asarray(v, dtype=float).ravel()
+    return float(v[0]) if v.size == 1 else [float(x) for x in v]
+
+
+def summarize(prob, case, wall_s, opts=DEFAULT_OPTIONS):
+    """
+    Build the summary of a finished run (the content of ``summary.json``).
+
+    Parameters
+    ----------
+    prob : om.Problem
+        The problem after ``run_driver``.
+    case : Case
+        Its case.
+    wall_s : float
+        Wall time of the run (s).
+    opts : ModelOptions
+        Model options used.
+
+    Returns
+    -------
+    dict
+        The summary (see the README for the keys).
+    """
+    driver = prob.driver
+    design = {n: float(prob.get_val(n)[0]) for n in DESIGN_VARIABLES}
+    viol = constraint_violations(driver)
+    feasible = all(v <= FEASIBILITY_TOL for v, _ in viol.values())
+    converged = bool(driver.result.success)
+    cons = {n: _tolist(v) for n, v in driver.get_constraint_values(driver_scaling=False).items()}
+    active = []
+    for n, (lo, hi) in case.bounds.items():
+        tol = 1e-6 * max(1.0, abs(hi - lo))
+        if abs(design[n] - lo) <= tol or abs(design[n] - hi) <= tol:
+            active.append(n)
+    thrust = float(prob.get_val('level_trim.thrust')[0])
+    summary = {
+        'case': case.name,
+        'description': case.description,
+        'success': converged and feasible,
+        'converged': converged,
+        'feasible': feasible,
+        'max_constraint_violation': max((v for v, _ in viol.values()), default=0.0),
+        'design': design,
+        'bounds': {n: list(b) for n, b in case.bounds.items()},
+        'controls': _controls(prob, 'level_trim'),
+        'performance': {
+            'range_m': float(prob.get_val('range')[0]),
+            'speed_mps': design['speed'],
+            'thrust_N': thrust,
+            'mass_kg': float(prob.get_val('mass')[0]),
+            'maneuver_time_s': None,
+        },
+        'constraints': cons,
+        'active_bounds': active,
+        'n_model_evals': int(prob.model.iter_count),
+        'n_driver_iterations': int(driver.iter_count),
+        'wall_s': float(wall_s),
+    }
+    if case.turn_load_factor is not None:
+        summary['turn_controls'] = _controls(prob, 'turn_trim')
+        summary['turn_load_factor'] = case.turn_load_factor
+    nominal = dict(nominal_design())
+    summary['nominal'] = performance(nominal, case.environment, opts)
+    # The standalone trim of the optimum, to compare with the optimizer's trim unknowns.
+    full = dict(case.design)
+    full.update(design)
+    check = performance(full, case.environment, opts)
+    summary['trim_check'] = {
+        'thrust_N': check['thrust_N'],
+        'relative_difference': (
+            None if check['thrust_N'] is None else abs(check['thrust_N'] - thrust) / thrust
+        ),
+    }
+    return summary
+
+
+def _pct(new, old):
+    if new is None or old in (None, 0):
+        return 'n/a'
+    return f'{100.0 * (new - old) / old:+.2f} %'
+
+
+def _fmt(v, spec='.4f'):
+    return 'n/a' if v is None else format(v, spec)
+
+
+def write_report(summary, path):
+    """
+    Write the study's tables as Markdown.
+
+    Parameters
+    ----------
+    summary : dict
+        Output of `summarize`.
+    path : str or Path
+        The ``report.md`` to write.
+    """
+    s = summary
+    nom = dict(nominal_design())
+    lines = [
+        f'# {s["case"]}',
+        '',
+        s.get('description', ''),
+        '',
+        f'Result: **{"success" if s["success"] else "FAILED"}** '
+        f'(converged: {s["converged"]}, feasible: {s["feasible"]}, '
+        f'max constraint violation {s["max_constraint_violation"]:.2e}); '
+        f'{s["n_driver_iterations"]} driver iterations, {s["n_model_evals"]} model '
+        f'evaluations, {s["wall_s"]:.1f} s.',
+        '',
+        '## Optimal design against its bounds',
+        '',
+        '| variable | nominal | lower | optimum | upper | at bound |',
+        '|---|---:|---:|---:|---:|:---:|',
+    ]
+    for n, v in s['design'].items():
+        lo, hi = s['bounds'].get(n, (None, None))
+        unit = DESIGN_VARIABLES[n][1]
+        lines.append(
+            f'| {n} ({unit}) | {nom[n]:.4f} | {_fmt(lo)} | {v:.4f} | {_fmt(hi)} | '
+            f'{"yes" if n in s["active_bounds"] else ""} |'
+        )
+    c = s['controls']
+    lines += [
+        '',
+        '## Level-trim controls at the optimum',
+        '',
+        '| thrust delta_T (N) | cavitator delta_N (deg) | delta_F1 | delta_F2 | delta_F3 | '
+        'delta_F4 (deg) | pitch (deg) |',
+        '|---:|---:|---:|---:|---:|---:|---:|',
+        f'| {c["thrust_N"]:.1f} | {c["cavitator_deg"]:.4f} | '
+        + ' | '.join(f'{a:.4f}' for a in c['fin_deg'])
+        + f' | {c["attitude_deg"][1]:.4f} |',
+    ]
+    if 'turn_controls' in s:
+        t = s['turn_controls']
+        lines += [
+            '',
+            f'## Turning-trim controls (n = {s["turn_load_factor"]})',
+            '',
+            '| thrust (N) | cavitator (deg) | delta_F1 | delta_F2 | delta_F3 | delta_F4 | '
+            'roll (deg) | pitch (deg) |',
+            '|---:|---:|---:|---:|---:|---:|---:|---:|',
+            f'| {t["thrust_N"]:.1f} | {t["cavitator_deg"]:.4f} | '
+            + ' | '.join(f'{a:.4f}' for a in t['fin_deg'])
+            + f' | {t["attitude_deg"][0]:.3f} | {t["attitude_deg"][1]:.4f} |',
+        ]
+    p, q = s['performance'], s['nominal']
+    rows = [
+        ('range D (m)', 'range_m', '.1f'),
+        ('maneuver time T_mocp (s)', 'maneuver_time_s', '.3f'),
+        ('speed V (m/s)', 'speed_mps', '.2f'),
+        ('thrust delta_T (N)', 'thrust_N', '.1f'),
+        ('mass m (kg)', 'mass_kg', '.2f'),
+    ]
+    lines += [
+        '',
+        '## Performance, nominal against optimal',
+        '',
+        '| quantity | nominal | optimal | change |',
+        '|---|---:|---:|---:|',
+    ]
+    for label, key, spec in rows:
+        lines.append(
+            f'| {label} | {_fmt(q.get(key), spec)} | {_fmt(p.get(key), spec)} | '
+            f'{_pct(p.get(key), q.get(key))} |'
+        )
+    lines += ['', '## Constraints at the optimum', '', '| constraint | value |', '|---|---|']
+    for n, v in s['constraints'].items():
+        val = ', '.join(f'{x:.4g}' for x in v) if isinstance(v, list) else f'{v:.4g}'
+        lines.append(f'| {n} | {val} |')
+    tc = s['trim_check']
+    lines += [
+        '',
+        f'Standalone lowest-thrust trim of the optimum: thrust '
+        f"{_fmt(tc['thrust_N'], '.2f')} N (relative difference to the optimizer's "
+        f'trim {_fmt(tc["relative_difference"], ".2e")}).',
+        '',
+    ]
+    Path(path).write_text('\n'.join(lines))
+
+
+def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS):
+    """
+    Run a case's driver with a recorder and write its summary, report and N2 diagram.
+
+    Parameters
+    ----------
+    case : Case
+        The validated case.
+    out_dir : str or Path
+        Output directory (created).
+    quiet : bool
+        No progress lines.
+    n2_dir : str, Path or None
+        Directory of the N2 diagram ``<case>.html``; None for no diagram.
+    opts : ModelOptions
+        Model options.
+
+    Returns
+    -------
+    dict
+        The summary (also written to ``summary.json``).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    recorder = om.SqliteRecorder(str(out / 'cases.sql'))
+    prob = build_problem(case, model_options=opts, recorder=recorder)
+    if not quiet:
+        prob.driver.add_recorder(ProgressRecorder(label=f'[{case.name}] '))
+    prob.final_setup()
+    if n2_dir is not None:
+        Path(n2_dir).mkdir(parents=True, exist_ok=True)
+        om.n2(
+            prob,
+            outfile=str(Path(n2_dir) / f'{case.name}.html'),
+            show_browser=False,
+            title=f'scmdao: {case.name}',
+        )
+    t0 = time.perf_counter()
+    try:
+        prob.run_driver()
+    finally:
+        prob.cleanup()
+    summary = summarize(prob, case, time.perf_counter() - t0, opts)
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2))
+    write_report(summary, out / 'report.md')
+    return summary
