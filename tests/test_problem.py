@@ -1,0 +1,67 @@
+"""The assembled OpenMDAO problem: totals, and the A1 and A2 studies end to end."""
+
+import json
+
+import numpy as np
+import pytest
+from openmdao.utils.assert_utils import assert_check_totals
+
+import openmdao.api as om
+from scmdao.problem.builder import build_problem
+from scmdao.problem.case import load_case
+from scmdao.problem.study import FEASIBILITY_TOL, run_study
+from scmdao.trim.calibration import NOMINAL_RANGE
+from scmdao.trim.solve import trim
+
+
+def test_a2_check_totals():
+    prob = build_problem(load_case('cases/a2_full.toml'), driver=False)
+    # perturb away from the start so that no term is at a special value
+    prob.set_val('speed', 90.0)
+    prob.set_val('level_trim.attitude', [0.0, 0.01, 0.0])
+    prob.run_model()
+    data = prob.check_totals(method='fd', form='central', step=1e-6, out_stream=None)
+    assert_check_totals(data, atol=1e-4, rtol=2e-5)
+
+
+def test_start_point_is_the_nominal_trim():
+    prob = build_problem(load_case('cases/a1_reduced.toml'), driver=False)
+    prob.run_model()
+    assert prob.get_val('range')[0] == pytest.approx(NOMINAL_RANGE, rel=1e-3)
+    assert np.abs(prob.get_val('level_trim.force_residual')).max() < 1e-6
+
+
+@pytest.mark.parametrize('name', ['a1_reduced', 'a2_full'])
+def test_study_converges_feasible_and_beats_nominal(name, tmp_path):
+    case = load_case(f'cases/{name}.toml')
+    s = run_study(case, tmp_path / name, quiet=True, n2_dir=tmp_path / 'n2')
+    assert s['success'] and s['converged'] and s['feasible']
+    assert s['max_constraint_violation'] <= FEASIBILITY_TOL
+    assert s['performance']['range_m'] > NOMINAL_RANGE
+    assert s['nominal']['range_m'] == pytest.approx(NOMINAL_RANGE, rel=1e-3)
+    # the optimum's standalone trim needs the optimizer's thrust
+    assert s['trim_check']['relative_difference'] < 1e-5
+    for k, (lo, hi) in case.bounds.items():
+        assert lo - 1e-9 <= s['design'][k] <= hi + 1e-9
+    on_file = json.loads((tmp_path / name / 'summary.json').read_text())
+    assert on_file['performance'] == s['performance']
+    report = (tmp_path / name / 'report.md').read_text()
+    assert 'Performance, nominal against optimal' in report
+    assert (tmp_path / 'n2' / f'{name}.html').stat().st_size > 10_000
+    # every driver iteration is in the recorder file, and the last one is the optimum
+    cr = om.CaseReader(str(tmp_path / name / 'cases.sql'))
+    cases = cr.list_cases('driver', out_stream=None)
+    assert len(cases) == s['n_driver_iterations']
+    last = cr.get_case(cases[-1])
+    assert last.get_val('range')[0] == pytest.approx(s['performance']['range_m'], rel=1e-12)
+
+
+def test_a1_optimum_trim_matches_standalone(tmp_path):
+    case = load_case('cases/a1_reduced.toml')
+    s = run_study(case, tmp_path / 'a1', quiet=True, n2_dir=None)
+    design = dict(case.design)
+    design.update(s['design'])
+    r = trim(design, env=case.environment)
+    assert r.thrust == pytest.approx(s['controls']['thrust_N'], rel=1e-6)
+    assert r.cavitator_angle == pytest.approx(np.deg2rad(s['controls']['cavitator_deg']),
+                                              abs=1e-4)
