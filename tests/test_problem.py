@@ -3,10 +3,10 @@
 import json
 
 import numpy as np
+import openmdao.api as om
 import pytest
 from openmdao.utils.assert_utils import assert_check_totals
 
-import openmdao.api as om
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import load_case
 from scmdao.problem.study import FEASIBILITY_TOL, run_study
@@ -63,5 +63,4 @@ def test_a1_optimum_trim_matches_standalone(tmp_path):
     design.update(s['design'])
     r = trim(design, env=case.environment)
     assert r.thrust == pytest.approx(s['controls']['thrust_N'], rel=1e-6)
-    assert r.cavitator_angle == pytest.approx(np.deg2rad(s['controls']['cavitator_deg']),
-                                              abs=1e-4)
+    assert r.cavitator_angle == pytest.approx(np.deg2rad(s['controls']['cavitator_deg']), abs=1e-4)

@@ -114,7 +114,10 @@ def _check_finite_positive(name, value):
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f'design variable {name!r} = {value!r} is not a number') from None
+        raise ValueError(
+            f'design variable {name!r} = {value!r} is not a number; it must be a finite '
+            f'number in (0, inf)'
+        ) from None
     if not math.isfinite(v):
         raise ValueError(f'design variable {name!r} = {v} is not finite; it must be a number > 0')
     if v <= 0.0:
@@ -150,7 +153,10 @@ def make_design(values=None, **overrides):
     given.update(overrides)
     unknown = sorted(set(given) - set(merged))
     if unknown:
-        raise ValueError(f'unknown design variable(s) {unknown}; allowed: {list(merged)}')
+        raise ValueError(
+            f'unknown design variable(s) { {k: given[k] for k in unknown} }; '
+            f'allowed: {list(merged)}'
+        )
     merged.update(given)
     clean = {k: _check_finite_positive(k, v) for k, v in merged.items()}
     d = Design(**clean)

@@ -78,8 +78,13 @@ def planing_load(
     # model multiplies every planing load by the exact switch h_p > 0 instead.
     h = (bk.softplus(depth, opts.planing_depth_width) if smooth else bk.fmax(depth, 0.0)) + 1e-12
     gate = 1.0 if smooth else bk.if_else(depth > 0.0, 1.0, 0.0)
-    gap_floor = opts.planing_depth_width
-    delta = bk.softplus(cavity_radius - radius, gap_floor) + gap_floor
+    # Delta = r_c - r must stay positive for S12-S15; it is floored (smoothly, or sharply at
+    # 1e-9 m) where the cavity is no wider than the body, a state S22 already excludes.
+    if smooth:
+        gap_floor = opts.planing_depth_width
+        delta = bk.softplus(cavity_radius - radius, gap_floor) + gap_floor
+    else:
+        delta = bk.fmax(cavity_radius - radius, 1e-9)
     point = (-station, 0.0, 0.0)
     vel_a = bk.add(velocity, bk.cross(rates, point))
     speed = bk.norm(vel_a)

@@ -71,7 +71,7 @@ def trim_state(unknowns):
     return [0.0 * unknowns[0], 0.0 * unknowns[0], 0.0 * unknowns[0], *unknowns[:9]]
 
 
-def trim_residuals(vehicle, speed, omega, unknowns):
+def trim_residuals(vehicle, speed, omega, unknowns, heading=0.0):
     """
     The 13 trim residuals.
 
@@ -85,6 +85,8 @@ def trim_residuals(vehicle, speed, omega, unknowns):
         Desired earth-axis turn rate Omega (rad/s); 0 for level flight.
     unknowns : sequence
         The 15 trim unknowns in `TRIM_UNKNOWNS` order.
+    heading : float or expression
+        Direction chi of the desired earth velocity V (cos chi, sin chi, 0) (rad).
 
     Returns
     -------
@@ -97,7 +99,7 @@ def trim_residuals(vehicle, speed, omega, unknowns):
     res = implicit(vehicle, zero, state, control)
     rot = rotation_matrix(unknowns[0], unknowns[1], unknowns[2])
     rt = bk.transpose(rot)
-    v_des = bk.matvec(rt, (speed, 0.0, 0.0))
+    v_des = bk.matvec(rt, (speed * bk.cos(heading), speed * bk.sin(heading), 0.0))
     w_des = bk.matvec(rt, (0.0, 0.0, omega))
     out = [-r for r in res[6:12]]
     out += [unknowns[3 + i] - v_des[i] for i in range(3)]

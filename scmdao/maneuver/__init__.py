@@ -1,0 +1,1 @@
+"""The minimum-time maneuver optimal control problem (SPEC section 7)."""

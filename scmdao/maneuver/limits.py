@@ -1,0 +1,49 @@
+"""Limits of the maneuver: control bounds and the path constraints that keep it physical."""
+
+import math
+from dataclasses import dataclass, field, fields
+
+from scmdao.dynamics.limits import ControlLimits
+
+
+@dataclass(frozen=True)
+class ManeuverLimits:
+    """
+    Path limits of the maneuver optimal control problem (docs/model.md gives the reasons).
+
+    Attributes
+    ----------
+    controls : ControlLimits
+        Bounds of thrust, cavitator and fin deflections.
+    planing_depth_ratio : float
+        Largest planing depth over the fuselage radius (S25).
+    depth_excursion : float
+        Largest vertical excursion of the nose from the running depth, up or down (m).
+    max_time : float
+        Upper bound of the free final time (s); also the time limit is bounded by it.
+    min_time : float
+        Lower bound of the free final time (s).
+    """
+
+    controls: ControlLimits = field(default_factory=ControlLimits)
+    planing_depth_ratio: float = 0.3
+    depth_excursion: float = 0.25
+    max_time: float = 60.0
+    min_time: float = 0.2
+
+    def __post_init__(self):
+        if not isinstance(self.controls, ControlLimits):
+            raise ValueError(f'controls = {self.controls!r} must be a ControlLimits')
+        for f in fields(self):
+            if f.name == 'controls':
+                continue
+            v = getattr(self, f.name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0.0:
+                raise ValueError(f'maneuver limit {f.name!r} = {v!r} must be a finite number > 0')
+        if self.min_time >= self.max_time:
+            raise ValueError(
+                f'min_time = {self.min_time} s must be below max_time = {self.max_time} s'
+            )
+
+
+DEFAULT_MANEUVER_LIMITS = ManeuverLimits()

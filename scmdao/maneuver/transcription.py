@@ -1,0 +1,284 @@
+"""
+Direct transcription of the minimum-time heading change (SPEC equations S16, S17).
+
+Time is mapped to s = t / T on a uniform grid of N intervals; states y_0..y_N at the nodes,
+piecewise-constant controls u_0..u_{N-1}, and the free final time T are the unknowns, with the
+implicit midpoint rule f((y_{i+1} - y_i) / h, (y_i + y_{i+1}) / 2, u_i) = 0 on each interval.
+The maneuver starts in a level trim at the design speed V with heading 0 and ends in a level
+trim at V with heading chi: both are imposed as the trim residuals of SPEC 6 with their own
+trim controls (``u_start``, ``u_end``), so they are exact trims of the same model. Path
+constraints at every node: each fin pierces the cavity wall, the cavity clears the afterbody,
+the planing depth stays within 0.3 R_veh, and the nose stays within a depth band.
+
+The design (the 8 design variables and 3 fixed parameters) and chi are NLP parameters p, and
+every p-dependent limit is a constraint g(x, p), never a bound: the envelope theorem then gives
+dT*/dp = -lam_p from the same solve (CasADi's ``calc_lam_p``).
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
+from scmdao.dynamics.eom import implicit
+from scmdao.dynamics.loads import loads
+from scmdao.dynamics.states import N_CONTROLS, N_STATES
+from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
+from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
+from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
+from scmdao.trim.residuals import trim_residuals
+
+#: Parameters of the maneuver NLP, in order.
+PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS, 'heading_change')
+_N_PATH = 6  # per node: four fin immersions, cavity clearance, planing margin
+
+_Y_SCALE = np.array([100, 100, 1, 1, 1, 1, 100, 10, 10, 1, 1, 1], dtype=float)
+_U_SCALE = np.array([1e4, 0.1, 0.1, 0.1, 0.1, 0.1])
+_T_SCALE = 10.0
+_RES_SCALE = np.array([100, 100, 100, 1, 1, 1, 1e3, 1e3, 1e3, 1e3, 1e3, 1e3], dtype=float)
+_TRIM_SCALE = np.array([1e3] * 6 + [10.0] * 3 + [0.1] * 3 + [10.0])
+
+
+class ManeuverError(RuntimeError):
+    """The maneuver NLP failed; the message carries IPOPT's status and the design."""
+
+
+@dataclass
+class ManeuverResult:
+    """
+    A solved minimum-time maneuver.
+
+    Attributes
+    ----------
+    success : bool
+        IPOPT converged (``Solve_Succeeded`` or ``Solved_To_Acceptable_Level``).
+    status : str
+        IPOPT's return status.
+    time : float
+        Final time T (s).
+    iterations : int
+        IPOPT iterations.
+    solve_time : float
+        Wall time of the solve (s).
+    t : ndarray
+        Node times (N + 1,) (s).
+    states : dict
+        State name -> node values (N + 1,), SI units.
+    controls : dict
+        Control name -> interval values (N,), SI units.
+    start_controls, end_controls : dict
+        Controls of the initial and final trims.
+    margins : dict
+        Path-constraint values at the nodes: ``fin_immersion`` (4, N + 1) (>= 0),
+        ``cavity_clearance`` (<= 0), ``planing_margin`` (<= 0), ``planing_depth`` (m).
+    trim_residual_norm : tuple
+        Norms of the initial and final trim residuals.
+    sensitivity : dict
+        dT*/dp for every NLP parameter (s per SI unit), from -lam_p.
+    vector : ndarray
+        The NLP solution (for warm starts).
+    multipliers : tuple
+        ``(lam_x, lam_g)`` of the solution (for warm starts).
+    """
+
+    success: bool
+    status: str
+    time: float
+    iterations: int
+    solve_time: float
+    t: np.ndarray
+    states: dict
+    controls: dict
+    start_controls: dict
+    end_controls: dict
+    margins: dict
+    trim_residual_norm: tuple
+    sensitivity: dict
+    vector: np.ndarray = field(repr=False, default=None)
+    multipliers: tuple = field(repr=False, default=None)
+
+    def min_margin(self):
+        """Worst path-constraint margin (m; >= 0 when every path constraint holds)."""
+        m = self.margins
+        return float(
+            min(m['fin_immersion'].min(), -m['cavity_clearance'].max(), -m['planing_margin'].max())
+        )
+
+
+class ManeuverNLP:
+    """
+    The transcribed NLP, built once per (intervals, environment, options, limits).
+
+    Parameters
+    ----------
+    intervals : int
+        Number N of grid intervals.
+    env : Environment
+        Operating environment.
+    opts : ModelOptions
+        Model options.
+    limits : ManeuverLimits
+        Control and path limits.
+    max_iter : int
+        IPOPT iteration limit.
+    max_wall_time : float
+        IPOPT wall-time limit (s).
+
+    Attributes
+    ----------
+    intervals : int
+        N.
+    env, opts, limits
+        As given.
+    """
+
+    def __init__(
+        self,
+        intervals=40,
+        env=DEFAULT_ENVIRONMENT,
+        opts=DEFAULT_OPTIONS,
+        limits=DEFAULT_MANEUVER_LIMITS,
+        max_iter=500,
+        max_wall_time=120.0,
+    ):
+        if not isinstance(intervals, int) or intervals < 4:
+            raise ValueError(f'intervals = {intervals!r} must be an integer >= 4')
+        self.intervals, self.env, self.opts, self.limits = intervals, env, opts, limits
+        n = intervals
+        self._ny = N_STATES * (n + 1)
+        self._nu = N_CONTROLS * n
+        nx = self._ny + self._nu + 2 * N_CONTROLS + 1
+        x = ca.SX.sym('x', nx)
+        p = ca.SX.sym('p', len(PARAMETER_NAMES))
+        veh = Vehicle({k: p[i] for i, k in enumerate(PARAMETER_NAMES[:-1])}, env=env, opts=opts)
+        speed, chi = p[PARAMETER_NAMES.index('speed')], p[-1]
+
+        # one interval and one node as SX functions, inlined into the SX graph of the NLP
+        ya, yb = ca.SX.sym('ya', N_STATES), ca.SX.sym('yb', N_STATES)
+        uu, hh = ca.SX.sym('u', N_CONTROLS), ca.SX.sym('h')
+        ydot = [(yb[k] - ya[k]) / hh for k in range(N_STATES)]
+        mid = [(ya[k] + yb[k]) / 2 for k in range(N_STATES)]
+        res = implicit(veh, ydot, mid, [uu[k] for k in range(N_CONTROLS)])
+        f_int = ca.Function(
+            'interval',
+            [ya, yb, uu, hh, p],
+            [ca.vertcat(*[res[k] / _RES_SCALE[k] for k in range(N_STATES)])],
+        )
+        yn = ca.SX.sym('y', N_STATES)
+        ld = loads(veh, [yn[k] for k in range(N_STATES)], [0.0] * N_CONTROLS)
+        path = ca.vertcat(
+            *ld['fin_immersion'],
+            ld['cavity_clearance'],
+            ld['planing_depth'] - limits.planing_depth_ratio * veh.radius,
+        )
+        self._f_path = ca.Function('path', [yn, p], [path, ld['planing_depth']])
+
+        ys = ca.reshape(x[: self._ny], N_STATES, n + 1) * _Y_SCALE[:, None]
+        us = ca.reshape(x[self._ny : self._ny + self._nu], N_CONTROLS, n) * _U_SCALE[:, None]
+        off = self._ny + self._nu
+        u_start = x[off : off + N_CONTROLS] * _U_SCALE
+        u_end = x[off + N_CONTROLS : off + 2 * N_CONTROLS] * _U_SCALE
+        h = x[-1] * _T_SCALE / n
+
+        def trim_g(y, u, heading):
+            z = [y[k] for k in range(3, 12)] + [u[k] for k in range(6)]
+            r = trim_residuals(veh, speed, 0.0, z, heading=heading)
+            return ca.vertcat(*[r[k] / _TRIM_SCALE[k] for k in range(13)])
+
+        g = [f_int(ys[:, i], ys[:, i + 1], us[:, i], h, p) for i in range(n)]
+        g += [self._f_path(ys[:, i], p)[0] * 100.0 for i in range(n + 1)]
+        g += [trim_g(ys[:, 0], u_start, 0.0), trim_g(ys[:, n], u_end, chi), ys[5, n] - chi]
+        g = ca.vertcat(*g)
+        self._g_path = slice(N_STATES * n, N_STATES * n + _N_PATH * (n + 1))
+        self._g_trim = slice(self._g_path.stop, self._g_path.stop + 26)
+        self._lbg = np.zeros(g.shape[0])
+        self._ubg = np.zeros(g.shape[0])
+        self._lbg[self._g_path] = np.tile([0.0] * 4 + [-np.inf] * 2, n + 1)
+        self._ubg[self._g_path] = np.tile([np.inf] * 4 + [0.0] * 2, n + 1)
+
+        lo_u, hi_u = limits.controls.bounds()
+        ylo = np.array(
+            [
+                -np.inf,
+                -np.inf,
+                -limits.depth_excursion,
+                -np.pi / 2,
+                -1.2,
+                -2 * np.pi,
+                1.0,
+                -60.0,
+                -60.0,
+                -20.0,
+                -20.0,
+                -20.0,
+            ]
+        )
+        yhi = np.array(
+            [
+                np.inf,
+                np.inf,
+                limits.depth_excursion,
+                np.pi / 2,
+                1.2,
+                2 * np.pi,
+                400.0,
+                60.0,
+                60.0,
+                20.0,
+                20.0,
+                20.0,
+            ]
+        )
+        ylo, yhi = np.tile(ylo[:, None], (1, n + 1)), np.tile(yhi[:, None], (1, n + 1))
+        # start at the origin with zero roll and heading; end wings level
+        for k in (0, 1, 2, 3, 5):
+            ylo[k, 0] = yhi[k, 0] = 0.0
+        ylo[3, n] = yhi[3, n] = 0.0
+        lbx = np.concatenate(
+            [
+                (ylo / _Y_SCALE[:, None]).ravel(order='F'),
+                np.tile(lo_u / _U_SCALE, n + 2),
+                [limits.min_time / _T_SCALE],
+            ]
+        )
+        ubx = np.concatenate(
+            [
+                (yhi / _Y_SCALE[:, None]).ravel(order='F'),
+                np.tile(hi_u / _U_SCALE, n + 2),
+                [limits.max_time / _T_SCALE],
+            ]
+        )
+        self._lbx, self._ubx = lbx, ubx
+        nlp = {'x': x, 'p': p, 'f': x[-1], 'g': g}
+        base = {
+            'ipopt.print_level': 0,
+            'ipopt.sb': 'yes',
+            'print_time': False,
+            'ipopt.tol': 1e-9,
+            'ipopt.constr_viol_tol': 1e-9,
+            'ipopt.acceptable_tol': 1e-6,
+            'ipopt.max_iter': max_iter,
+            'ipopt.max_wall_time': float(max_wall_time),
+            'ipopt.mu_strategy': 'adaptive',
+            'ipopt.linear_solver': 'mumps',
+            'calc_lam_p': True,
+        }
+        t0 = time.perf_counter()
+        self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, base)
+        warm = dict(base)
+        warm.update(
+            {
+                'ipopt.warm_start_init_point': 'yes',
+                'ipopt.warm_start_bound_push': 1e-9,
+                'ipopt.warm_start_bound_frac': 1e-9,
+                'ipopt.warm_start_slack_bound_push': 1e-9,
+                'ipopt.warm_start_slack_bound_frac': 1e-9,
+                'ipopt.warm_start_mult_bound_push': 1e-9,
+                'ipopt.mu_init': 1e-6,
+            }
+        )
+        self._warm = ca.nlpsol('maneuver_warm', 'ipopt', nlp, warm)
+        self.build_time = time.perf_counter() - t0
+        self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])
