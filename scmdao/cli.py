@@ -140,6 +140,23 @@ def _map(args):
     return 0
 
 
+def _n2(args):
+    import openmdao.api as om
+
+    from scmdao.api import build_problem, load_case
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for path in args.cases:
+        case = load_case(path)
+        prob = build_problem(case)
+        prob.final_setup()
+        target = out / f'{case.name}.html'
+        om.n2(prob, outfile=str(target), show_browser=False, title=f'scmdao: {case.name}')
+        print(f'wrote {target}')
+    return 0
+
+
 def main(argv=None):
     """
     Entry point of the ``scmdao`` command.
@@ -182,6 +199,10 @@ def main(argv=None):
     p.add_argument('--out', default=None, help='output directory (default out/<case>_map)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
     p.set_defaults(func=_map)
+    p = sub.add_parser('n2', help='write the N2 diagrams of cases (default n2_diagrams/)')
+    p.add_argument('cases', nargs='+', help='case files (TOML)')
+    p.add_argument('--out', default='n2_diagrams', help='output directory')
+    p.set_defaults(func=_n2)
     args = parser.parse_args(argv)
     from scmdao.problem.case import CaseError
 

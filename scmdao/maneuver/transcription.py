@@ -24,7 +24,7 @@ import numpy as np
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
 from scmdao.dynamics.eom import implicit
 from scmdao.dynamics.loads import loads
-from scmdao.dynamics.states import N_CONTROLS, N_STATES
+from scmdao.dynamics.states import CONTROL_NAMES, N_CONTROLS, N_STATES, STATE_NAMES
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
@@ -142,6 +142,7 @@ class ManeuverNLP:
         limits=DEFAULT_MANEUVER_LIMITS,
         max_iter=500,
         max_wall_time=120.0,
+        control_smoothing=0.0,
     ):
         if not isinstance(intervals, int) or intervals < 4:
             raise ValueError(f'intervals = {intervals!r} must be an integer >= 4')
@@ -251,7 +252,10 @@ class ManeuverNLP:
             ]
         )
         self._lbx, self._ubx = lbx, ubx
-        nlp = {'x': x, 'p': p, 'f': x[-1], 'g': g}
+        du = us[:, 1:] - us[:, :-1]
+        rough = ca.sum1(ca.sum2((du / _U_SCALE[:, None]) ** 2)) / n
+        self._f_rough = ca.Function('roughness', [x], [rough])
+        nlp = {'x': x, 'p': p, 'f': x[-1] + control_smoothing * rough, 'g': g}
         base = {
             'ipopt.print_level': 0,
             'ipopt.sb': 'yes',
@@ -282,3 +286,133 @@ class ManeuverNLP:
         self._warm = ca.nlpsol('maneuver_warm', 'ipopt', nlp, warm)
         self.build_time = time.perf_counter() - t0
         self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])
+
+    # ------------------------------------------------------------------------------------------
+    def parameters(self, design, heading_change):
+        """NLP parameter vector from a design mapping and the heading change (rad)."""
+        return np.array([float(design[k]) for k in PARAMETER_NAMES[:-1]] + [heading_change])
+
+    def initial_guess(self, level_trim, speed, heading_change, time_guess):
+        """
+        A cold start: the level trim held while the heading ramps along a circular arc.
+
+        Parameters
+        ----------
+        level_trim : array_like
+            The 15 unknowns of a level trim at the design speed.
+        speed : float
+            V (m/s).
+        heading_change : float
+            chi (rad).
+        time_guess : float
+            T (s).
+
+        Returns
+        -------
+        ndarray
+            The scaled NLP start vector.
+        """
+        n = self.intervals
+        z = np.asarray(level_trim, float)
+        s = np.linspace(0.0, 1.0, n + 1)
+        yaw = heading_change * s
+        radius = speed * time_guess / heading_change
+        y = np.zeros((N_STATES, n + 1))
+        y[0] = radius * np.sin(yaw)
+        y[1] = radius * (1.0 - np.cos(yaw))
+        y[3:12] = z[:9, None]
+        y[3] = 0.0
+        y[5] = yaw
+        y[11] = heading_change / time_guess
+        u = np.tile(z[9:15, None], (1, n))
+        x = np.concatenate(
+            [
+                (y / _Y_SCALE[:, None]).ravel(order='F'),
+                (u / _U_SCALE[:, None]).ravel(order='F'),
+                z[9:15] / _U_SCALE,
+                z[9:15] / _U_SCALE,
+                [time_guess / _T_SCALE],
+            ]
+        )
+        return np.clip(x, self._lbx, self._ubx)
+
+    def solve(self, p, x0, warm=None, fixed_time=None):
+        """
+        Solve the NLP for parameters p.
+
+        Parameters
+        ----------
+        p : ndarray
+            NLP parameters (see `parameters`).
+        x0 : ndarray
+            Scaled start vector.
+        warm : tuple or None
+            ``(lam_x, lam_g)`` of a previous solution for a primal-dual warm start.
+        fixed_time : float or None
+            Fix T instead of minimizing it (s).
+
+        Returns
+        -------
+        ManeuverResult
+            The result (``success`` False on failure; never raises for a failed solve).
+        """
+        lbx, ubx = self._lbx.copy(), self._ubx.copy()
+        if fixed_time is not None:
+            lbx[-1] = ubx[-1] = fixed_time / _T_SCALE
+        args = {
+            'x0': np.clip(x0, lbx, ubx),
+            'p': p,
+            'lbx': lbx,
+            'ubx': ubx,
+            'lbg': self._lbg,
+            'ubg': self._ubg,
+        }
+        solver = self._cold
+        if warm is not None:
+            solver = self._warm
+            args['lam_x0'], args['lam_g0'] = warm
+        t0 = time.perf_counter()
+        sol = solver(**args)
+        wall = time.perf_counter() - t0
+        st = solver.stats()
+        return self._result(sol, st, p, wall)
+
+    def _result(self, sol, st, p, wall):
+        n = self.intervals
+        x = np.asarray(sol['x']).ravel()
+        y = x[: self._ny].reshape((N_STATES, n + 1), order='F') * _Y_SCALE[:, None]
+        off = self._ny + self._nu
+        u = x[self._ny : off].reshape((N_CONTROLS, n), order='F') * _U_SCALE[:, None]
+        tf = float(x[-1] * _T_SCALE)
+        path = np.zeros((_N_PATH, n + 1))
+        depth = np.zeros(n + 1)
+        for i in range(n + 1):
+            pv, dv = self._f_path(y[:, i], p)
+            path[:, i] = np.asarray(pv).ravel()
+            depth[i] = float(dv)
+        tr = np.asarray(self._f_trim_res(x, p)).ravel() * np.tile(_TRIM_SCALE, 2)
+        lam_p = np.asarray(sol['lam_p']).ravel() * _T_SCALE
+        status = st['return_status']
+        ok = status in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
+        return ManeuverResult(
+            success=bool(ok),
+            status=status,
+            time=tf,
+            iterations=int(st['iter_count']),
+            solve_time=wall,
+            t=np.linspace(0.0, tf, n + 1),
+            states={k: y[i] for i, k in enumerate(STATE_NAMES)},
+            controls={k: u[i] for i, k in enumerate(CONTROL_NAMES)},
+            start_controls=dict(zip(CONTROL_NAMES, x[off : off + 6] * _U_SCALE)),
+            end_controls=dict(zip(CONTROL_NAMES, x[off + 6 : off + 12] * _U_SCALE)),
+            margins={
+                'fin_immersion': path[0:4],
+                'cavity_clearance': path[4],
+                'planing_margin': path[5],
+                'planing_depth': depth,
+            },
+            trim_residual_norm=(float(np.linalg.norm(tr[:13])), float(np.linalg.norm(tr[13:]))),
+            sensitivity={k: float(-lam_p[i]) for i, k in enumerate(PARAMETER_NAMES)},
+            vector=x,
+            multipliers=(np.asarray(sol['lam_x']).ravel(), np.asarray(sol['lam_g']).ravel()),
+        )
