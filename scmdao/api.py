@@ -38,6 +38,11 @@ from scmdao.geometry.design import (
 )
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.geometry.mass import MassProperties, mass_properties
+from scmdao.maneuver.io import plot_maneuver, result_to_dict, save_result
+from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
+from scmdao.maneuver.maneuver_comp import Maneuver
+from scmdao.maneuver.solve import maneuver, maneuver_nlp
+from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP, ManeuverResult
 from scmdao.performance.breguet import BREGUET_A0, BreguetRange, breguet_range
 from scmdao.performance.maps import level_flight_map, plot_level_flight_map
 from scmdao.problem.builder import build_problem
@@ -74,6 +79,17 @@ def state_derivative(design, state, control, env=DEFAULT_ENVIRONMENT, opts=DEFAU
 
 
 __all__ = [
+    'DEFAULT_MANEUVER_LIMITS',
+    'Maneuver',
+    'ManeuverError',
+    'ManeuverLimits',
+    'ManeuverNLP',
+    'ManeuverResult',
+    'maneuver',
+    'maneuver_nlp',
+    'plot_maneuver',
+    'result_to_dict',
+    'save_result',
     'BREGUET_A0',
     'CONTROLS',
     'CONTROL_INDEX',

@@ -140,6 +140,39 @@ def _map(args):
     return 0
 
 
+def _maneuver(args):
+    from scmdao.api import load_case, maneuver
+    from scmdao.maneuver.io import plot_maneuver, save_result
+
+    case = load_case(args.case)
+    man = case.maneuver or {}
+    heading = args.heading if args.heading is not None else man.get('heading_change_deg', 40.0)
+    intervals = args.intervals or man.get('intervals', 40)
+    out = Path(args.out or os.path.join('out', f'{case.name}_maneuver'))
+    out.mkdir(parents=True, exist_ok=True)
+    r = maneuver(
+        case.design,
+        heading_change_deg=heading,
+        intervals=intervals,
+        env=case.environment,
+        raise_on_failure=False,
+    )
+    save_result(r, out / 'maneuver.json')
+    plot_maneuver(
+        r,
+        out / 'maneuver.png',
+        title=f'{case.name}: {heading:g} deg heading change, T = {r.time:.3f} s ({r.status})',
+    )
+    print(
+        f'{case.name}: {heading:g} deg heading change at V = {case.design["speed"]} m/s in '
+        f'T = {r.time:.4f} s; IPOPT {r.status}, {r.iterations} iterations, '
+        f'{r.solve_time:.1f} s; trim residuals {r.trim_residual_norm[0]:.1e} (start), '
+        f'{r.trim_residual_norm[1]:.1e} (end); worst path margin {r.min_margin() * 1000:.3f} mm'
+    )
+    print(f'wrote {out}/maneuver.json and {out}/maneuver.png')
+    return 0 if r.success else 1
+
+
 def _n2(args):
     import openmdao.api as om
 
@@ -199,6 +232,12 @@ def main(argv=None):
     p.add_argument('--out', default=None, help='output directory (default out/<case>_map)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
     p.set_defaults(func=_map)
+    p = sub.add_parser('maneuver', help="minimum-time heading change of a case's start design")
+    p.add_argument('case', help='case file (TOML)')
+    p.add_argument('--heading', type=float, default=None, help='heading change (deg), default 40')
+    p.add_argument('--intervals', type=int, default=None, help='grid intervals (default 40)')
+    p.add_argument('--out', default=None, help='output directory (default out/<case>_maneuver)')
+    p.set_defaults(func=_maneuver)
     p = sub.add_parser('n2', help='write the N2 diagrams of cases (default n2_diagrams/)')
     p.add_argument('cases', nargs='+', help='case files (TOML)')
     p.add_argument('--out', default='n2_diagrams', help='output directory')

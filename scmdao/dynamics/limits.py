@@ -21,7 +21,7 @@ class ControlLimits:
         Largest fin deflection magnitude (rad).
     """
 
-    thrust_max: float = 40000.0
+    thrust_max: float = 25000.0
     cavitator_angle_max: float = np.deg2rad(10.0)
     fin_angle_max: float = np.deg2rad(15.0)
 

@@ -19,6 +19,15 @@ class ManeuverLimits:
         Largest planing depth over the fuselage radius (S25).
     depth_excursion : float
         Largest vertical excursion of the nose from the running depth, up or down (m).
+    max_roll : float
+        Largest roll angle magnitude (rad).
+    max_roll_rate : float
+        Largest roll rate magnitude |p| (rad/s).
+    max_turn_rate : float
+        Largest pitch and yaw rate magnitudes |q|, |r| (rad/s).
+    max_incidence : float
+        Largest body incidence atan(w/u) and sideslip atan(v/u) at the nose (rad): the body
+        must stay aligned with the cavity it is running in.
     max_time : float
         Upper bound of the free final time (s); also the time limit is bounded by it.
     min_time : float
@@ -28,6 +37,10 @@ class ManeuverLimits:
     controls: ControlLimits = field(default_factory=ControlLimits)
     planing_depth_ratio: float = 0.3
     depth_excursion: float = 0.25
+    max_roll: float = 1.4
+    max_roll_rate: float = 3.0
+    max_turn_rate: float = 1.0
+    max_incidence: float = 0.01
     max_time: float = 60.0
     min_time: float = 0.2
 

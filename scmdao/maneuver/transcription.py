@@ -32,13 +32,20 @@ from scmdao.trim.residuals import trim_residuals
 
 #: Parameters of the maneuver NLP, in order.
 PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS, 'heading_change')
-_N_PATH = 6  # per node: four fin immersions, cavity clearance, planing margin
+_N_PATH = 8  # per point: 4 fin immersions, cavity clearance, planing margin, incidence, sideslip
 
 _Y_SCALE = np.array([100, 100, 1, 1, 1, 1, 100, 10, 10, 1, 1, 1], dtype=float)
 _U_SCALE = np.array([1e4, 0.1, 0.1, 0.1, 0.1, 0.1])
 _T_SCALE = 10.0
 _RES_SCALE = np.array([100, 100, 100, 1, 1, 1, 1e3, 1e3, 1e3, 1e3, 1e3, 1e3], dtype=float)
 _TRIM_SCALE = np.array([1e3] * 6 + [10.0] * 3 + [0.1] * 3 + [10.0])
+
+
+#: Weight of the control-variation penalty added to T / (10 s) in the NLP objective. The
+#: minimum-time problem has singular arcs on which piecewise-constant controls chatter; this
+#: tiny penalty picks the smoothest of the near-optimal controls. It moves T* by about 4e-6
+#: relative on the nominal vehicle (docs/model.md, "Maneuver").
+CONTROL_SMOOTHING = 1e-5
 
 
 class ManeuverError(RuntimeError):
@@ -58,6 +65,9 @@ class ManeuverResult:
         IPOPT's return status.
     time : float
         Final time T (s).
+    objective : float
+        The NLP objective J = T + (regularization), in s; its design derivatives are
+        `sensitivity` (exact, by the envelope theorem). J - T is about 1e-5 s.
     iterations : int
         IPOPT iterations.
     solve_time : float
@@ -71,8 +81,9 @@ class ManeuverResult:
     start_controls, end_controls : dict
         Controls of the initial and final trims.
     margins : dict
-        Path-constraint values at the nodes: ``fin_immersion`` (4, N + 1) (>= 0),
-        ``cavity_clearance`` (<= 0), ``planing_margin`` (<= 0), ``planing_depth`` (m).
+        Path-constraint values at the path points (start, interval midpoints, end; times in
+        ``path_t``): ``fin_immersion`` (4, N + 2) (>= 0), ``cavity_clearance`` (<= 0),
+        ``planing_margin`` (<= 0), ``planing_depth`` (m).
     trim_residual_norm : tuple
         Norms of the initial and final trim residuals.
     sensitivity : dict
@@ -81,11 +92,21 @@ class ManeuverResult:
         The NLP solution (for warm starts).
     multipliers : tuple
         ``(lam_x, lam_g)`` of the solution (for warm starts).
+    path_t : ndarray
+        Times of the path-constraint points (s).
+    node_margins : dict
+        The same path quantities evaluated at the grid nodes (N + 1).
+    path_violation, node_violation : float
+        Worst violation (>= 0; 0 when all hold) of the path constraints at the path points
+        (where they are imposed) and at the nodes; lengths in m, incidences as tangents.
+    iterations_total : int
+        IPOPT iterations over every start tried.
     """
 
     success: bool
     status: str
     time: float
+    objective: float
     iterations: int
     solve_time: float
     t: np.ndarray
@@ -98,6 +119,11 @@ class ManeuverResult:
     sensitivity: dict
     vector: np.ndarray = field(repr=False, default=None)
     multipliers: tuple = field(repr=False, default=None)
+    path_t: np.ndarray = field(repr=False, default=None)
+    node_margins: dict = field(repr=False, default=None)
+    path_violation: float = 0.0
+    node_violation: float = 0.0
+    iterations_total: int = 0
 
     def min_margin(self):
         """Worst path-constraint margin (m; >= 0 when every path constraint holds)."""
@@ -142,7 +168,9 @@ class ManeuverNLP:
         limits=DEFAULT_MANEUVER_LIMITS,
         max_iter=500,
         max_wall_time=120.0,
-        control_smoothing=0.0,
+        control_smoothing=CONTROL_SMOOTHING,
+        scheme='midpoint',
+        ipopt_options=None,
     ):
         if not isinstance(intervals, int) or intervals < 4:
             raise ValueError(f'intervals = {intervals!r} must be an integer >= 4')
@@ -160,7 +188,10 @@ class ManeuverNLP:
         ya, yb = ca.SX.sym('ya', N_STATES), ca.SX.sym('yb', N_STATES)
         uu, hh = ca.SX.sym('u', N_CONTROLS), ca.SX.sym('h')
         ydot = [(yb[k] - ya[k]) / hh for k in range(N_STATES)]
-        mid = [(ya[k] + yb[k]) / 2 for k in range(N_STATES)]
+        if scheme == 'midpoint':
+            mid = [(ya[k] + yb[k]) / 2 for k in range(N_STATES)]
+        else:
+            mid = [yb[k] for k in range(N_STATES)]
         res = implicit(veh, ydot, mid, [uu[k] for k in range(N_CONTROLS)])
         f_int = ca.Function(
             'interval',
@@ -173,6 +204,8 @@ class ManeuverNLP:
             *ld['fin_immersion'],
             ld['cavity_clearance'],
             ld['planing_depth'] - limits.planing_depth_ratio * veh.radius,
+            yn[8] / yn[6],  # tan of the body incidence at the nose, w / u
+            yn[7] / yn[6],  # tan of the body sideslip at the nose, v / u
         )
         self._f_path = ca.Function('path', [yn, p], [path, ld['planing_depth']])
 
@@ -184,54 +217,47 @@ class ManeuverNLP:
         h = x[-1] * _T_SCALE / n
 
         def trim_g(y, u, heading):
+            # The first 12 trim residuals; the 13th (zero sideslip) is implied here, because
+            # the roll is fixed at zero and the velocity residual then gives v = 0 already:
+            # keeping both rows would make the constraint Jacobian rank-deficient.
             z = [y[k] for k in range(3, 12)] + [u[k] for k in range(6)]
             r = trim_residuals(veh, speed, 0.0, z, heading=heading)
-            return ca.vertcat(*[r[k] / _TRIM_SCALE[k] for k in range(13)])
+            return ca.vertcat(*[r[k] / _TRIM_SCALE[k] for k in range(12)])
 
         g = [f_int(ys[:, i], ys[:, i + 1], us[:, i], h, p) for i in range(n)]
-        g += [self._f_path(ys[:, i], p)[0] * 100.0 for i in range(n + 1)]
+        # Path constraints at the two end nodes and at every interval midpoint: on a stiff mode
+        # (roll, with the fins' damping) the midpoint rule determines the interval averages well
+        # while the node values ring, so the physical checks use the averages.
+        g += [self._f_path(pt, p)[0] * 100.0 for pt in self._path_points(ys, n)]
         g += [trim_g(ys[:, 0], u_start, 0.0), trim_g(ys[:, n], u_end, chi), ys[5, n] - chi]
         g = ca.vertcat(*g)
-        self._g_path = slice(N_STATES * n, N_STATES * n + _N_PATH * (n + 1))
-        self._g_trim = slice(self._g_path.stop, self._g_path.stop + 26)
+        self._g_path = slice(N_STATES * n, N_STATES * n + _N_PATH * (n + 2))
+        self._g_trim = slice(self._g_path.stop, self._g_path.stop + 24)
         self._lbg = np.zeros(g.shape[0])
         self._ubg = np.zeros(g.shape[0])
-        self._lbg[self._g_path] = np.tile([0.0] * 4 + [-np.inf] * 2, n + 1)
-        self._ubg[self._g_path] = np.tile([np.inf] * 4 + [0.0] * 2, n + 1)
+        tan_a = np.tan(limits.max_incidence)
+        self._lbg[self._g_path] = np.tile([0.0] * 4 + [-np.inf] * 2 + [-tan_a] * 2, n + 2)
+        self._ubg[self._g_path] = np.tile([np.inf] * 4 + [0.0] * 2 + [tan_a] * 2, n + 2)
 
         lo_u, hi_u = limits.controls.bounds()
-        ylo = np.array(
-            [
-                -np.inf,
-                -np.inf,
-                -limits.depth_excursion,
-                -np.pi / 2,
-                -1.2,
-                -2 * np.pi,
-                1.0,
-                -60.0,
-                -60.0,
-                -20.0,
-                -20.0,
-                -20.0,
-            ]
-        )
         yhi = np.array(
             [
                 np.inf,
                 np.inf,
                 limits.depth_excursion,
-                np.pi / 2,
+                limits.max_roll,
                 1.2,
                 2 * np.pi,
                 400.0,
                 60.0,
                 60.0,
-                20.0,
-                20.0,
-                20.0,
+                limits.max_roll_rate,
+                limits.max_turn_rate,
+                limits.max_turn_rate,
             ]
         )
+        ylo = -yhi
+        ylo[6] = 1.0
         ylo, yhi = np.tile(ylo[:, None], (1, n + 1)), np.tile(yhi[:, None], (1, n + 1))
         # start at the origin with zero roll and heading; end wings level
         for k in (0, 1, 2, 3, 5):
@@ -255,7 +281,14 @@ class ManeuverNLP:
         du = us[:, 1:] - us[:, :-1]
         rough = ca.sum1(ca.sum2((du / _U_SCALE[:, None]) ** 2)) / n
         self._f_rough = ca.Function('roughness', [x], [rough])
-        nlp = {'x': x, 'p': p, 'f': x[-1] + control_smoothing * rough, 'g': g}
+        f_obj = x[-1] + control_smoothing * rough
+        nlp = {'x': x, 'p': p, 'f': f_obj, 'g': g}
+        lam = ca.SX.sym('lam_g', g.shape[0])
+        # grad_p of the Lagrangian: what -lam_p is (the envelope derivative), for benchmarks
+        self._grad_p_lagrangian = ca.Function(
+            'grad_p_lagrangian', [x, p, lam], [ca.gradient(f_obj + ca.dot(lam, g), p)]
+        )
+        self.n_variables, self.n_constraints = int(x.shape[0]), int(g.shape[0])
         base = {
             'ipopt.print_level': 0,
             'ipopt.sb': 'yes',
@@ -269,6 +302,7 @@ class ManeuverNLP:
             'ipopt.linear_solver': 'mumps',
             'calc_lam_p': True,
         }
+        base.update({f'ipopt.{k}': v for k, v in (ipopt_options or {}).items()})
         t0 = time.perf_counter()
         self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, base)
         warm = dict(base)
@@ -288,24 +322,36 @@ class ManeuverNLP:
         self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])
 
     # ------------------------------------------------------------------------------------------
+    @staticmethod
+    def _path_points(ys, n):
+        """States where the path constraints hold: start node, interval midpoints, end node."""
+        return [ys[:, 0]] + [(ys[:, i] + ys[:, i + 1]) / 2 for i in range(n)] + [ys[:, n]]
+
+    def path_times(self, final_time):
+        """Times (s) of the path-constraint points: 0, the interval midpoints, T."""
+        n = self.intervals
+        return np.concatenate([[0.0], (np.arange(n) + 0.5) / n, [1.0]]) * final_time
+
     def parameters(self, design, heading_change):
         """NLP parameter vector from a design mapping and the heading change (rad)."""
         return np.array([float(design[k]) for k in PARAMETER_NAMES[:-1]] + [heading_change])
 
-    def initial_guess(self, level_trim, speed, heading_change, time_guess):
+    def initial_guess(self, level_trim, turn_trim, speed, heading_change, time_guess=None):
         """
-        A cold start: the level trim held while the heading ramps along a circular arc.
+        A cold start: level trim at both ends, a steady turn trim in between.
 
         Parameters
         ----------
         level_trim : array_like
             The 15 unknowns of a level trim at the design speed.
+        turn_trim : array_like
+            The 15 unknowns of a level turn (to port) at the design speed.
         speed : float
             V (m/s).
         heading_change : float
             chi (rad).
-        time_guess : float
-            T (s).
+        time_guess : float or None
+            T (s); default chi over the turn rate of ``turn_trim`` plus 1 s.
 
         Returns
         -------
@@ -313,24 +359,25 @@ class ManeuverNLP:
             The scaled NLP start vector.
         """
         n = self.intervals
-        z = np.asarray(level_trim, float)
-        s = np.linspace(0.0, 1.0, n + 1)
-        yaw = heading_change * s
+        zl, zt = np.asarray(level_trim, float), np.asarray(turn_trim, float)
+        if time_guess is None:
+            # the turn trim's yaw rate in body axes is R^T (0, 0, Omega)
+            omega = float(np.hypot(zt[7], zt[8]) or 0.1)
+            time_guess = heading_change / omega + 1.0
+        yaw = heading_change * np.linspace(0.0, 1.0, n + 1)
         radius = speed * time_guess / heading_change
         y = np.zeros((N_STATES, n + 1))
-        y[0] = radius * np.sin(yaw)
-        y[1] = radius * (1.0 - np.cos(yaw))
-        y[3:12] = z[:9, None]
-        y[3] = 0.0
+        y[0], y[1] = radius * np.sin(yaw), radius * (1.0 - np.cos(yaw))
+        y[3:12] = zt[:9, None]
+        y[3:12, 0], y[3:12, n] = zl[:9], zl[:9]
         y[5] = yaw
-        y[11] = heading_change / time_guess
-        u = np.tile(z[9:15, None], (1, n))
+        u = np.tile(zt[9:15, None], (1, n))
         x = np.concatenate(
             [
                 (y / _Y_SCALE[:, None]).ravel(order='F'),
                 (u / _U_SCALE[:, None]).ravel(order='F'),
-                z[9:15] / _U_SCALE,
-                z[9:15] / _U_SCALE,
+                zl[9:15] / _U_SCALE,
+                zl[9:15] / _U_SCALE,
                 [time_guess / _T_SCALE],
             ]
         )
@@ -384,13 +431,22 @@ class ManeuverNLP:
         off = self._ny + self._nu
         u = x[self._ny : off].reshape((N_CONTROLS, n), order='F') * _U_SCALE[:, None]
         tf = float(x[-1] * _T_SCALE)
-        path = np.zeros((_N_PATH, n + 1))
-        depth = np.zeros(n + 1)
-        for i in range(n + 1):
-            pv, dv = self._f_path(y[:, i], p)
+        points = self._path_points(y, n)
+        path = np.zeros((_N_PATH, n + 2))
+        depth = np.zeros(n + 2)
+        for i, pt in enumerate(points):
+            pv, dv = self._f_path(pt, p)
             path[:, i] = np.asarray(pv).ravel()
             depth[i] = float(dv)
-        tr = np.asarray(self._f_trim_res(x, p)).ravel() * np.tile(_TRIM_SCALE, 2)
+        node_path = np.column_stack(
+            [np.asarray(self._f_path(y[:, i], p)[0]).ravel() for i in range(n + 1)]
+        )
+        tr = np.asarray(self._f_trim_res(x, p)).ravel() * np.tile(_TRIM_SCALE[:12], 2)
+        tan_a = np.tan(self.limits.max_incidence)
+
+        def violation(v):
+            return float(max(0.0, (-v[0:4]).max(), v[4:6].max(), (np.abs(v[6:8]) - tan_a).max()))
+
         lam_p = np.asarray(sol['lam_p']).ravel() * _T_SCALE
         status = st['return_status']
         ok = status in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
@@ -398,6 +454,7 @@ class ManeuverNLP:
             success=bool(ok),
             status=status,
             time=tf,
+            objective=float(sol['f']) * _T_SCALE,
             iterations=int(st['iter_count']),
             solve_time=wall,
             t=np.linspace(0.0, tf, n + 1),
@@ -409,10 +466,22 @@ class ManeuverNLP:
                 'fin_immersion': path[0:4],
                 'cavity_clearance': path[4],
                 'planing_margin': path[5],
+                'incidence': np.arctan(path[6]),
+                'sideslip': np.arctan(path[7]),
                 'planing_depth': depth,
             },
-            trim_residual_norm=(float(np.linalg.norm(tr[:13])), float(np.linalg.norm(tr[13:]))),
+            trim_residual_norm=(float(np.linalg.norm(tr[:12])), float(np.linalg.norm(tr[12:]))),
             sensitivity={k: float(-lam_p[i]) for i, k in enumerate(PARAMETER_NAMES)},
+            path_t=self.path_times(tf),
+            path_violation=violation(path),
+            node_violation=violation(node_path),
+            node_margins={
+                'fin_immersion': node_path[0:4],
+                'cavity_clearance': node_path[4],
+                'planing_margin': node_path[5],
+                'incidence': np.arctan(node_path[6]),
+                'sideslip': np.arctan(node_path[7]),
+            },
             vector=x,
             multipliers=(np.asarray(sol['lam_x']).ravel(), np.asarray(sol['lam_g']).ravel()),
         )

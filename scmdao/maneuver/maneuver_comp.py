@@ -1,0 +1,165 @@
+"""
+OpenMDAO component: the minimum time of the maneuver, with post-optimal sensitivities.
+
+``maneuver_time`` is the optimal objective J* = T* + (a control-variation penalty of about 1e-5 s)
+of the maneuver NLP for the design on the inputs. Its partials come from
+the same solve: by the envelope theorem dT*/dp = -lam_p (CasADi's ``calc_lam_p``), exact at a
+KKT point, because every design-dependent limit of the NLP is a constraint g(x, p) and none is a
+bound. A failed solve raises ``om.AnalysisError`` with IPOPT's status and the design.
+"""
+
+import numpy as np
+import openmdao.api as om
+
+from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
+from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, ModelOptions
+from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, nominal_design
+from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
+from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
+from scmdao.maneuver.transcription import ManeuverError
+
+_NOM = nominal_design()
+_INPUTS = {n: (DESIGN_VARIABLES[n][1], DESIGN_VARIABLES[n][2]) for n in DESIGN_VARIABLES}
+_INPUTS.update({n: ('m', FIXED_PARAMETERS[n][1]) for n in FIXED_PARAMETERS})
+
+
+class Maneuver(om.ExplicitComponent):
+    """
+    Minimum time T_mocp of the heading-change maneuver of the design on the inputs.
+
+    Attributes
+    ----------
+    result : ManeuverResult or None
+        The last successful solution (also the next warm start).
+    n_solves : int
+        Number of maneuver solves so far (including failed ones).
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.result = None
+        self.n_solves = 0
+
+    def initialize(self):
+        """Declare options."""
+        self.options.declare(
+            'heading_change_deg',
+            types=(int, float),
+            default=40.0,
+            desc='heading change of the maneuver (deg)',
+        )
+        self.options.declare(
+            'intervals',
+            types=int,
+            default=DEFAULT_INTERVALS,
+            lower=4,
+            desc='number of grid intervals of the transcription',
+        )
+        self.options.declare(
+            'warm_start',
+            types=bool,
+            default=True,
+            desc='start each solve from the previous solution',
+        )
+        self.options.declare(
+            'environment',
+            types=Environment,
+            default=DEFAULT_ENVIRONMENT,
+            desc='depth, pressures and water properties',
+            recordable=False,
+        )
+        self.options.declare(
+            'model_options',
+            types=ModelOptions,
+            default=DEFAULT_OPTIONS,
+            desc='modelling options',
+            recordable=False,
+        )
+        self.options.declare(
+            'limits',
+            types=ManeuverLimits,
+            default=DEFAULT_MANEUVER_LIMITS,
+            desc='control and path limits of the maneuver',
+            recordable=False,
+        )
+
+    def setup(self):
+        """Declare inputs and outputs."""
+        for n, (units, desc) in _INPUTS.items():
+            self.add_input(n, val=_NOM[n], units=units, desc=desc)
+        self.add_output(
+            'maneuver_time', val=5.0, units='s', desc='minimum time of the heading change, T_mocp'
+        )
+        self.add_output('maneuver_iterations', val=0.0, desc='IPOPT iterations of the last solve')
+        self.add_output(
+            'maneuver_solve_time', val=0.0, units='s', desc='wall time of the last solve'
+        )
+        self.add_output(
+            'maneuver_min_margin',
+            val=0.0,
+            units='m',
+            desc='worst path-constraint margin along the maneuver (>= 0)',
+        )
+
+    def setup_partials(self):
+        """Declare the partials of the maneuver time (from -lam_p)."""
+        self.declare_partials('maneuver_time', list(_INPUTS))
+        self.set_check_partial_options(
+            wrt='*', method='fd', form='central', step=1e-5, step_calc='rel_avg'
+        )
+
+    def _values(self, inputs):
+        vals = {n: float(inputs[n][0]) for n in _INPUTS}
+        bad = {n: v for n, v in vals.items() if not np.isfinite(v)}
+        if bad:
+            raise om.AnalysisError(f'{self.msginfo}: non-finite design inputs {bad}')
+        return vals
+
+    def compute(self, inputs, outputs):
+        """
+        Solve the maneuver.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled, dimensional input variables read via inputs[key].
+        outputs : Vector
+            Unscaled, dimensional output variables read via outputs[key].
+        """
+        vals = self._values(inputs)
+        warm = self.result if self.options['warm_start'] else None
+        self.n_solves += 1
+        try:
+            r = maneuver(
+                vals,
+                heading_change_deg=self.options['heading_change_deg'],
+                intervals=self.options['intervals'],
+                env=self.options['environment'],
+                opts=self.options['model_options'],
+                limits=self.options['limits'],
+                warm_start=warm,
+            )
+        except (ManeuverError, ValueError) as err:
+            raise om.AnalysisError(f'{self.msginfo}: {err}') from None
+        self.result = r
+        self._solved_at = vals
+        outputs['maneuver_time'] = r.objective
+        outputs['maneuver_iterations'] = r.iterations
+        outputs['maneuver_solve_time'] = r.solve_time
+        outputs['maneuver_min_margin'] = r.min_margin()
+
+    def compute_partials(self, inputs, partials):
+        """
+        Post-optimal sensitivities dT*/dp = -lam_p of the last solve.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled, dimensional input variables read via inputs[key].
+        partials : Jacobian
+            Sub-jac components written to partials[output_name, input_name].
+        """
+        if self.result is None or self._values(inputs) != self._solved_at:
+            self.compute(inputs, self._outputs)
+        for n in _INPUTS:
+            partials['maneuver_time', n] = self.result.sensitivity[n]
