@@ -22,7 +22,7 @@ from scmdao.trim.solve import trim
 DESIGNS = {
     'nominal': {},
     'dc70_V85': {'cavitator_diameter': 0.07, 'speed': 85.0},
-    'long_fins': {'fin_span': 0.23, 'length': 4.2, 'radius': 0.095},
+    'fins22_x380': {'fin_span': 0.22, 'fin_root_x': 3.8},
 }
 
 

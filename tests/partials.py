@@ -5,9 +5,14 @@ from openmdao.utils.assert_utils import assert_check_partials
 
 
 def check_component_partials(
-    comp, values=None, method='fd', form='central', step=1e-6, atol=1e-5, rtol=1e-5
+    comp, values=None, method='fd', form='central', step=1e-6, atol=1e-5, rtol=1e-5, of=None
 ):
-    """Put ``comp`` alone in a Problem, set ``values``, and assert its partials."""
+    """
+    Put ``comp`` alone in a Problem, set ``values``, and assert its partials.
+
+    ``of`` restricts the assertion to some outputs (diagnostic outputs such as a solver's wall
+    time have no derivatives).
+    """
     prob = om.Problem(reports=False)
     prob.model.add_subsystem('comp', comp, promotes=['*'])
     prob.setup(force_alloc_complex=(method == 'cs'))
@@ -19,5 +24,8 @@ def check_component_partials(
         kwargs.update(form=form, step=step)
     data = prob.check_partials(**kwargs)
     assert data, 'check_partials returned no data'
+    if of is not None:
+        data = {c: {k: v for k, v in d.items() if k[0] in of} for c, d in data.items()}
+        assert all(data.values()), f'no partials of {of} were checked'
     assert_check_partials(data, atol=atol, rtol=rtol)
     return prob

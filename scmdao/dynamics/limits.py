@@ -22,7 +22,8 @@ class ControlLimits:
     """
 
     thrust_max: float = 25000.0
-    cavitator_angle_max: float = np.deg2rad(10.0)
+    #: calibrated on the nominal 40 deg turn in 4.99 s (docs/model.md, "Calibration")
+    cavitator_angle_max: float = 0.06434039524733504
     fin_angle_max: float = np.deg2rad(15.0)
 
     def __post_init__(self):

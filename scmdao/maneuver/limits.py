@@ -19,6 +19,8 @@ class ManeuverLimits:
         Largest planing depth over the fuselage radius (S25).
     depth_excursion : float
         Largest vertical excursion of the nose from the running depth, up or down (m).
+    speed_band : float
+        Largest relative departure of the speed from the design speed during the maneuver.
     max_roll : float
         Largest roll angle magnitude (rad).
     max_roll_rate : float
@@ -37,6 +39,7 @@ class ManeuverLimits:
     controls: ControlLimits = field(default_factory=ControlLimits)
     planing_depth_ratio: float = 0.3
     depth_excursion: float = 0.25
+    speed_band: float = 0.05
     max_roll: float = 1.4
     max_roll_rate: float = 3.0
     max_turn_rate: float = 1.0

@@ -92,6 +92,11 @@ class Maneuver(om.ExplicitComponent):
         )
         self.add_output('maneuver_iterations', val=0.0, desc='IPOPT iterations of the last solve')
         self.add_output(
+            'maneuver_status',
+            val=0.0,
+            desc='0: Solve_Succeeded, 1: Solved_To_Acceptable_Level (failures raise)',
+        )
+        self.add_output(
             'maneuver_solve_time', val=0.0, units='s', desc='wall time of the last solve'
         )
         self.add_output(
@@ -145,6 +150,7 @@ class Maneuver(om.ExplicitComponent):
         self._solved_at = vals
         outputs['maneuver_time'] = r.objective
         outputs['maneuver_iterations'] = r.iterations
+        outputs['maneuver_status'] = 0.0 if r.status == 'Solve_Succeeded' else 1.0
         outputs['maneuver_solve_time'] = r.solve_time
         outputs['maneuver_min_margin'] = r.min_margin()
 

@@ -125,7 +125,9 @@ def maneuver(
     results = []
     if warm_start is not None:
         results.append(
-            nlp.solve(p, warm_start.vector, warm=warm_start.multipliers, fixed_time=fixed_time)
+            nlp.solve(
+                p, nlp.predict(warm_start, p), warm=warm_start.multipliers, fixed_time=fixed_time
+            )
         )
     if not (results and results[-1].success):
         try:

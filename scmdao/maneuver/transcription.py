@@ -32,7 +32,7 @@ from scmdao.trim.residuals import trim_residuals
 
 #: Parameters of the maneuver NLP, in order.
 PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS, 'heading_change')
-_N_PATH = 8  # per point: 4 fin immersions, cavity clearance, planing margin, incidence, sideslip
+_N_PATH = 9  # per point: 4 fin immersions, clearance, planing margin, incidence, sideslip, speed
 
 _Y_SCALE = np.array([100, 100, 1, 1, 1, 1, 100, 10, 10, 1, 1, 1], dtype=float)
 _U_SCALE = np.array([1e4, 0.1, 0.1, 0.1, 0.1, 0.1])
@@ -96,6 +96,8 @@ class ManeuverResult:
         Times of the path-constraint points (s).
     node_margins : dict
         The same path quantities evaluated at the grid nodes (N + 1).
+    parameters : ndarray
+        The NLP parameters of the solve (design and heading change).
     path_violation, node_violation : float
         Worst violation (>= 0; 0 when all hold) of the path constraints at the path points
         (where they are imposed) and at the nodes; lengths in m, incidences as tangents.
@@ -121,6 +123,7 @@ class ManeuverResult:
     multipliers: tuple = field(repr=False, default=None)
     path_t: np.ndarray = field(repr=False, default=None)
     node_margins: dict = field(repr=False, default=None)
+    parameters: np.ndarray = field(repr=False, default=None)
     path_violation: float = 0.0
     node_violation: float = 0.0
     iterations_total: int = 0
@@ -171,6 +174,7 @@ class ManeuverNLP:
         control_smoothing=CONTROL_SMOOTHING,
         scheme='midpoint',
         ipopt_options=None,
+        path_at_nodes=True,
     ):
         if not isinstance(intervals, int) or intervals < 4:
             raise ValueError(f'intervals = {intervals!r} must be an integer >= 4')
@@ -206,6 +210,7 @@ class ManeuverNLP:
             ld['planing_depth'] - limits.planing_depth_ratio * veh.radius,
             yn[8] / yn[6],  # tan of the body incidence at the nose, w / u
             yn[7] / yn[6],  # tan of the body sideslip at the nose, v / u
+            ca.sqrt(yn[6] ** 2 + yn[7] ** 2 + yn[8] ** 2) / speed - 1.0,  # relative speed change
         )
         self._f_path = ca.Function('path', [yn, p], [path, ld['planing_depth']])
 
@@ -228,16 +233,22 @@ class ManeuverNLP:
         # Path constraints at the two end nodes and at every interval midpoint: on a stiff mode
         # (roll, with the fins' damping) the midpoint rule determines the interval averages well
         # while the node values ring, so the physical checks use the averages.
-        g += [self._f_path(pt, p)[0] * 100.0 for pt in self._path_points(ys, n)]
+        self.path_at_nodes = bool(path_at_nodes)
+        points = self._path_points(ys, n)
+        self._n_points = len(points)
+        g += [self._f_path(pt, p)[0] * 100.0 for pt in points]
         g += [trim_g(ys[:, 0], u_start, 0.0), trim_g(ys[:, n], u_end, chi), ys[5, n] - chi]
         g = ca.vertcat(*g)
-        self._g_path = slice(N_STATES * n, N_STATES * n + _N_PATH * (n + 2))
+        self._g_path = slice(N_STATES * n, N_STATES * n + _N_PATH * self._n_points)
         self._g_trim = slice(self._g_path.stop, self._g_path.stop + 24)
         self._lbg = np.zeros(g.shape[0])
         self._ubg = np.zeros(g.shape[0])
         tan_a = np.tan(limits.max_incidence)
-        self._lbg[self._g_path] = np.tile([0.0] * 4 + [-np.inf] * 2 + [-tan_a] * 2, n + 2)
-        self._ubg[self._g_path] = np.tile([np.inf] * 4 + [0.0] * 2 + [tan_a] * 2, n + 2)
+        dv = limits.speed_band
+        lower = [0.0] * 4 + [-np.inf] * 2 + [-tan_a] * 2 + [-dv]
+        upper = [np.inf] * 4 + [0.0] * 2 + [tan_a] * 2 + [dv]
+        self._lbg[self._g_path] = np.tile(lower, self._n_points)
+        self._ubg[self._g_path] = np.tile(upper, self._n_points)
 
         lo_u, hi_u = limits.controls.bounds()
         yhi = np.array(
@@ -322,15 +333,24 @@ class ManeuverNLP:
         self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])
 
     # ------------------------------------------------------------------------------------------
-    @staticmethod
-    def _path_points(ys, n):
-        """States where the path constraints hold: start node, interval midpoints, end node."""
-        return [ys[:, 0]] + [(ys[:, i] + ys[:, i + 1]) / 2 for i in range(n)] + [ys[:, n]]
+    def _path_points(self, ys, n):
+        """States where the path constraints hold: nodes (or only the end nodes) and midpoints."""
+        mids = [(ys[:, i] + ys[:, i + 1]) / 2 for i in range(n)]
+        if not self.path_at_nodes:
+            return [ys[:, 0]] + mids + [ys[:, n]]
+        pts = [ys[:, 0]]
+        for i in range(n):
+            pts += [mids[i], ys[:, i + 1]]
+        return pts
 
     def path_times(self, final_time):
-        """Times (s) of the path-constraint points: 0, the interval midpoints, T."""
+        """Times (s) of the path-constraint points."""
         n = self.intervals
-        return np.concatenate([[0.0], (np.arange(n) + 0.5) / n, [1.0]]) * final_time
+        if not self.path_at_nodes:
+            s = np.concatenate([[0.0], (np.arange(n) + 0.5) / n, [1.0]])
+        else:
+            s = np.arange(2 * n + 1) / (2 * n)
+        return s * final_time
 
     def parameters(self, design, heading_change):
         """NLP parameter vector from a design mapping and the heading change (rad)."""
@@ -383,6 +403,36 @@ class ManeuverNLP:
         )
         return np.clip(x, self._lbx, self._ubx)
 
+    def predict(self, result, p):
+        """
+        A warm-start point for parameters p from a solution at other parameters.
+
+        The trajectory is kept and its speeds and positions are scaled by the ratio of the design
+        speeds (the first-order effect of a speed change on a turn at that speed).
+
+        Parameters
+        ----------
+        result : ManeuverResult
+            The previous solution.
+        p : ndarray
+            The new NLP parameters.
+
+        Returns
+        -------
+        ndarray
+            The scaled NLP start vector.
+        """
+        x = result.vector.copy()
+        if result.parameters is None:
+            return x
+        k = PARAMETER_NAMES.index('speed')
+        ratio = float(p[k] / result.parameters[k])
+        if ratio != 1.0:
+            y = x[: self._ny].reshape((N_STATES, self.intervals + 1), order='F')
+            y[[0, 1, 6, 7, 8], :] *= ratio
+            x[: self._ny] = y.ravel(order='F')
+        return x
+
     def solve(self, p, x0, warm=None, fixed_time=None):
         """
         Solve the NLP for parameters p.
@@ -432,8 +482,8 @@ class ManeuverNLP:
         u = x[self._ny : off].reshape((N_CONTROLS, n), order='F') * _U_SCALE[:, None]
         tf = float(x[-1] * _T_SCALE)
         points = self._path_points(y, n)
-        path = np.zeros((_N_PATH, n + 2))
-        depth = np.zeros(n + 2)
+        path = np.zeros((_N_PATH, self._n_points))
+        depth = np.zeros(self._n_points)
         for i, pt in enumerate(points):
             pv, dv = self._f_path(pt, p)
             path[:, i] = np.asarray(pv).ravel()
@@ -445,7 +495,15 @@ class ManeuverNLP:
         tan_a = np.tan(self.limits.max_incidence)
 
         def violation(v):
-            return float(max(0.0, (-v[0:4]).max(), v[4:6].max(), (np.abs(v[6:8]) - tan_a).max()))
+            return float(
+                max(
+                    0.0,
+                    (-v[0:4]).max(),
+                    v[4:6].max(),
+                    (np.abs(v[6:8]) - tan_a).max(),
+                    (np.abs(v[8]) - self.limits.speed_band).max(),
+                )
+            )
 
         lam_p = np.asarray(sol['lam_p']).ravel() * _T_SCALE
         status = st['return_status']
@@ -468,11 +526,13 @@ class ManeuverNLP:
                 'planing_margin': path[5],
                 'incidence': np.arctan(path[6]),
                 'sideslip': np.arctan(path[7]),
+                'speed_change': path[8],
                 'planing_depth': depth,
             },
             trim_residual_norm=(float(np.linalg.norm(tr[:12])), float(np.linalg.norm(tr[12:]))),
             sensitivity={k: float(-lam_p[i]) for i, k in enumerate(PARAMETER_NAMES)},
             path_t=self.path_times(tf),
+            parameters=np.asarray(p, dtype=float).copy(),
             path_violation=violation(path),
             node_violation=violation(node_path),
             node_margins={
@@ -481,6 +541,7 @@ class ManeuverNLP:
                 'planing_margin': node_path[5],
                 'incidence': np.arctan(node_path[6]),
                 'sideslip': np.arctan(node_path[7]),
+                'speed_change': node_path[8],
             },
             vector=x,
             multipliers=(np.asarray(sol['lam_x']).ravel(), np.asarray(sol['lam_g']).ravel()),

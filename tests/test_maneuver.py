@@ -1,0 +1,127 @@
+"""The minimum-time maneuver: nominal figure, exact trims, path constraints, derivatives, errors."""
+
+import numpy as np
+import openmdao.api as om
+import pytest
+
+from scmdao.dynamics.limits import DEFAULT_LIMITS
+from scmdao.maneuver.maneuver_comp import Maneuver
+from scmdao.maneuver.solve import maneuver
+from scmdao.maneuver.transcription import ManeuverError
+from scmdao.trim.solve import trim
+from tests.partials import check_component_partials
+
+OTHER = {'cavitator_diameter': 0.07, 'speed': 85.0}
+
+
+@pytest.fixture(scope='module')
+def nominal():
+    return maneuver()
+
+
+def test_nominal_figure_and_exact_trims(nominal):
+    r = nominal
+    assert r.success
+    # SPEC section 10: the nominal vehicle turns 40 deg at 78 m/s in 4.99 s (calibrated: the
+    # cavitator deflection limit, docs/model.md), within 2 %
+    assert r.time == pytest.approx(4.99, rel=0.02)
+    # start and end are exact level trims of the same model
+    assert r.trim_residual_norm[0] < 1e-8
+    assert r.trim_residual_norm[1] < 1e-8
+    assert r.states['yaw'][0] == 0.0
+    assert np.rad2deg(r.states['yaw'][-1]) == pytest.approx(40.0, abs=1e-9)
+    speed = np.sqrt(r.states['u'] ** 2 + r.states['v'] ** 2 + r.states['w'] ** 2)
+    assert speed[0] == pytest.approx(78.0, rel=1e-9)
+    assert speed[-1] == pytest.approx(78.0, rel=1e-9)
+    assert abs(r.states['roll'][-1]) < 1e-9
+    # the end state is the standalone trim's equilibrium: zero body rates
+    for k in ('p', 'q', 'r'):
+        assert abs(r.states[k][-1]) < 1e-8
+
+
+def test_path_and_control_limits_hold(nominal):
+    r = nominal
+    assert r.path_violation < 1e-7
+    lo, hi = DEFAULT_LIMITS.bounds()
+    for i, (name, u) in enumerate(r.controls.items()):
+        tol = 1e-8 * max(1.0, abs(hi[i]))  # IPOPT relaxes bounds by 1e-8 relative
+        assert np.all(u >= lo[i] - tol) and np.all(u <= hi[i] + tol), name
+    m = r.margins
+    assert m['fin_immersion'].min() >= -1e-7
+    assert m['cavity_clearance'].max() <= 1e-7
+    assert m['planing_margin'].max() <= 1e-7
+
+
+def test_other_design_solves_and_differs(nominal):
+    r = maneuver(OTHER)
+    assert r.success and r.path_violation < 1e-7
+    assert r.trim_residual_norm[1] < 1e-8
+    assert abs(r.time - nominal.time) > 1e-3
+
+
+def test_impossible_fixed_time_raises():
+    with pytest.raises(ManeuverError, match='IPOPT status'):
+        maneuver(fixed_time=0.5, start_load_factors=(1.5,))
+
+
+def test_design_that_cannot_trim_raises():
+    # a 20 mm cavitator at 78 m/s: the cavity closes before the afterbody, no feasible trim
+    with pytest.raises(ManeuverError, match='cannot trim'):
+        maneuver({'cavitator_diameter': 0.02})
+
+
+def test_component_raises_analysis_error():
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem('m', Maneuver(), promotes=['*'])
+    prob.setup()
+    prob.set_val('cavitator_diameter', 0.02)
+    with pytest.raises(om.AnalysisError, match='cannot trim'):
+        prob.run_model()
+
+
+@pytest.mark.parametrize('values', [{}, OTHER], ids=['nominal', 'other'])
+def test_component_partials_match_central_fd(values):
+    """-lam_p against central finite differences of the optimal objective, every input."""
+    prob = check_component_partials(
+        Maneuver(),
+        values,
+        method='fd',
+        form='central',
+        step=1e-5,
+        atol=1e-6,
+        rtol=1e-4,
+        of=['maneuver_time'],
+    )
+    assert prob.get_val('maneuver_time')[0] > 0.0
+
+
+def test_turn_trim_needs_the_cavitator(nominal):
+    # the calibrated limit leaves the cavitator little margin above its level-trim deflection
+    level = trim()
+    assert DEFAULT_LIMITS.cavitator_angle_max > level.cavitator_angle
+
+
+def test_grid_convergence_reduced(nominal):
+    """Reduced form of the grid check, in the default suite: 20 -> 40 intervals within 3 %."""
+    assert abs(maneuver(intervals=20).time - nominal.time) / nominal.time < 0.03
+
+
+@pytest.mark.slow
+def test_grid_convergence_doubling_from_40(nominal):
+    """The criterion (docs/model.md 12.6): doubling 40 -> 80 intervals changes T by < 1 %."""
+    assert abs(maneuver(intervals=80).time - nominal.time) / nominal.time < 0.01
+
+
+def test_cli_maneuver_writes_json_and_plot(tmp_path):
+    import json
+
+    from scmdao.cli import main
+
+    assert (
+        main(['maneuver', 'cases/nominal.toml', '--intervals', '20', '--out', str(tmp_path)]) == 0
+    )
+    data = json.loads((tmp_path / 'maneuver.json').read_text())
+    assert data['success']
+    assert data['states']['yaw']['units'] == 'rad'
+    assert len(data['t_s']) == 21 and len(data['controls']['thrust']['values']) == 20
+    assert (tmp_path / 'maneuver.png').stat().st_size > 20_000
