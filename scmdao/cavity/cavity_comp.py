@@ -1,8 +1,8 @@
 """OpenMDAO component: cavitation number and steady cavity at the fins and the afterbody."""
 
 from scmdao.cavity import cavity as cav
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
 from scmdao.core.casadi_component import CasadiExplicitComponent
+from scmdao.core.options import declare_environment
 from scmdao.geometry.design import nominal_design
 
 _NOM = nominal_design()
@@ -19,13 +19,7 @@ class Cavity(CasadiExplicitComponent):
 
     def initialize(self):
         """Declare options."""
-        self.options.declare(
-            'environment',
-            types=Environment,
-            default=DEFAULT_ENVIRONMENT,
-            desc='depth, pressures and water properties',
-            recordable=False,
-        )
+        declare_environment(self.options)
 
     def setup(self):
         """Declare inputs and outputs."""

@@ -36,6 +36,13 @@ FIXED_PARAMETERS = OrderedDict(
     ]
 )
 
+#: Every design variable and fixed parameter: name -> (units, description), as the OpenMDAO
+#: components declare them.
+DESIGN_INPUTS = OrderedDict(
+    [(n, (u, d)) for n, (_, u, d) in DESIGN_VARIABLES.items()]
+    + [(n, (u, d)) for n, (u, d) in FIXED_PARAMETERS.items()]
+)
+
 _NOMINAL = {
     'cavitator_diameter': 0.08,
     'fin_span': 0.2,

@@ -11,16 +11,14 @@ bound. A failed solve raises ``om.AnalysisError`` with IPOPT's status and the de
 import numpy as np
 import openmdao.api as om
 
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, ModelOptions
-from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, nominal_design
+from scmdao.core.options import declare_environment, declare_model_options
+from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 from scmdao.maneuver.transcription import ManeuverError
 
 _NOM = nominal_design()
-_INPUTS = {n: (DESIGN_VARIABLES[n][1], DESIGN_VARIABLES[n][2]) for n in DESIGN_VARIABLES}
-_INPUTS.update({n: ('m', FIXED_PARAMETERS[n][1]) for n in FIXED_PARAMETERS})
+_INPUTS = DESIGN_INPUTS
 
 
 class Maneuver(om.ExplicitComponent):
@@ -61,20 +59,8 @@ class Maneuver(om.ExplicitComponent):
             default=True,
             desc='start each solve from the previous solution',
         )
-        self.options.declare(
-            'environment',
-            types=Environment,
-            default=DEFAULT_ENVIRONMENT,
-            desc='depth, pressures and water properties',
-            recordable=False,
-        )
-        self.options.declare(
-            'model_options',
-            types=ModelOptions,
-            default=DEFAULT_OPTIONS,
-            desc='modelling options',
-            recordable=False,
-        )
+        declare_environment(self.options)
+        declare_model_options(self.options)
         self.options.declare(
             'limits',
             types=ManeuverLimits,

@@ -12,17 +12,15 @@ import numpy as np
 import openmdao.api as om
 
 from scmdao.cavity.cavity_comp import Cavity
+from scmdao.core.options import declare_environment, declare_model_options
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
-from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
+from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.performance.breguet import BreguetRange
 from scmdao.trim.residuals import initial_guess, turn_rate
 from scmdao.trim.solve import TrimError, trim
 from scmdao.trim.trim_comp import TRIM_INPUTS, Trim
-
-_DESIGN_UNITS = {n: DESIGN_VARIABLES[n][1] for n in DESIGN_VARIABLES}
-_DESIGN_UNITS.update({n: 'm' for n in FIXED_PARAMETERS})
 
 #: Scaling references of the trim unknowns and residuals.
 _TRIM_REF = {
@@ -54,10 +52,8 @@ class TrimGroup(om.Group):
             lower=1.0,
             desc='load factor n (1 for straight level flight)',
         )
-        self.options.declare('environment', desc='Environment', recordable=False)
-        self.options.declare(
-            'model_options', default=DEFAULT_OPTIONS, recordable=False, desc='ModelOptions'
-        )
+        declare_environment(self.options)
+        declare_model_options(self.options)
 
     def setup(self):
         """Add the unknowns and the residual component."""
@@ -165,15 +161,14 @@ def build_problem(
     prob = om.Problem(name=name or case.name, reports=reports)
     model = prob.model
     ivc = model.add_subsystem('design', om.IndepVarComp(), promotes=['*'])
-    for n, units in _DESIGN_UNITS.items():
-        desc = DESIGN_VARIABLES[n][2] if n in DESIGN_VARIABLES else FIXED_PARAMETERS[n][1]
+    for n, (units, desc) in DESIGN_INPUTS.items():
         ivc.add_output(n, val=case.design[n], units=units, desc=desc)
     model.add_subsystem('geometry', GeometryMass(), promotes=['*'])
     model.add_subsystem('cavity', Cavity(environment=env), promotes=['*'])
     conditions = [('level_trim', 1.0)]
     if case.turn_load_factor is not None:
         conditions.append(('turn_trim', case.turn_load_factor))
-    shared = [*_DESIGN_UNITS, 'mass', 'x_cm', 'inertia_axial', 'inertia_transverse']
+    shared = [*DESIGN_INPUTS, 'mass', 'x_cm', 'inertia_axial', 'inertia_transverse']
     for group, n in conditions:
         model.add_subsystem(
             group,

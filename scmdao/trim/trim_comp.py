@@ -3,16 +3,15 @@
 import casadi as ca
 import numpy as np
 
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
 from scmdao.core.casadi_component import CasadiExplicitComponent
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, ModelOptions, Vehicle
-from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, nominal_design
+from scmdao.core.options import declare_environment, declare_model_options
+from scmdao.dynamics.vehicle import Vehicle
+from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.trim.residuals import trim_residuals, turn_rate
 from scmdao.trim.solve import configuration_constraints
 
 _NOM = nominal_design()
-_GEOMETRY = [n for n in (*DESIGN_VARIABLES, *FIXED_PARAMETERS) if n != 'speed']
-_UNITS = {n: (DESIGN_VARIABLES.get(n) or ('', 'm'))[1] for n in _GEOMETRY}
+_GEOMETRY = [n for n in DESIGN_INPUTS if n != 'speed']
 _MASS = {
     'mass': ('kg', 150.0, 'vehicle mass'),
     'x_cm': ('m', 2.3, 'mass-centre station aft of the nose'),
@@ -51,26 +50,14 @@ class Trim(CasadiExplicitComponent):
             lower=1.0,
             desc='load factor n of the level turn; 1 for straight flight',
         )
-        self.options.declare(
-            'environment',
-            types=Environment,
-            default=DEFAULT_ENVIRONMENT,
-            desc='depth, pressures and water properties',
-            recordable=False,
-        )
-        self.options.declare(
-            'model_options',
-            types=ModelOptions,
-            default=DEFAULT_OPTIONS,
-            desc='modelling options (smoothing, fin wedge angle)',
-            recordable=False,
-        )
+        declare_environment(self.options)
+        declare_model_options(self.options)
 
     def setup(self):
         """Declare inputs and outputs."""
         for n in _GEOMETRY:
-            desc = DESIGN_VARIABLES[n][2] if n in DESIGN_VARIABLES else n.replace('_', ' ')
-            self.add_input(n, val=_NOM[n], units=_UNITS[n], desc=desc)
+            units, desc = DESIGN_INPUTS[n]
+            self.add_input(n, val=_NOM[n], units=units, desc=desc)
         for n, (units, val, desc) in _MASS.items():
             self.add_input(n, val=val, units=units, desc=desc)
         self.add_input('speed', val=_NOM['speed'], units='m/s', desc='flight speed V')

@@ -1,0 +1,26 @@
+"""Option declarations shared by the scmdao components and groups."""
+
+from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
+from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, ModelOptions
+
+
+def declare_environment(options):
+    """Declare the ``environment`` option (an `Environment`, not recorded)."""
+    options.declare(
+        'environment',
+        types=Environment,
+        default=DEFAULT_ENVIRONMENT,
+        desc='depth, pressures and water properties',
+        recordable=False,
+    )
+
+
+def declare_model_options(options):
+    """Declare the ``model_options`` option (`ModelOptions`, not recorded)."""
+    options.declare(
+        'model_options',
+        types=ModelOptions,
+        default=DEFAULT_OPTIONS,
+        desc='modelling options (smoothing, fin wedge angle)',
+        recordable=False,
+    )
