@@ -1,0 +1,1 @@
+"""Drivers: the reference's random-restart strategy for disconnected feasible sets."""

@@ -1,0 +1,313 @@
+"""
+RandomRestartDriver: the reference's "simple strategy" for a disconnected feasible set (SPEC 9).
+
+1. ``unconstrained``: optimize without the operational constraints, from the start design;
+2. ``check``: evaluate every constraint there; if all hold, that is the answer;
+3. ``search``: sample designs uniformly (seeded) in a ball of radius r around that optimum, in the
+   normalized design space (each design variable mapped to [0, 1] by its bounds), until one
+   satisfies every constraint or ``max_samples`` are spent;
+4. ``restricted``: optimize with every constraint from the feasible sample, with the design
+   variables restricted to the ball of the same radius around it (the max-norm ball, i.e. a box,
+   intersected with the bounds).
+
+The local optimizer is scipy's, through `om.ScipyOptimizeDriver` (SLSQP by default). A failed
+analysis (``om.AnalysisError``) is recorded with ``success=0`` and its message, and counts as an
+infeasible point; it ends a local optimization stage (SLSQP cannot back off), after which the
+driver goes on with the best point it has. Every case is recorded with the stage as its name
+prefix, and `stage_summary` holds a per-stage table. The driver works on any OpenMDAO problem
+with bounded design variables; the operational constraints are named by option.
+"""
+
+import traceback
+
+import numpy as np
+import openmdao.api as om
+from openmdao.core.driver import RecordingDebugging
+
+
+class RandomRestartDriver(om.ScipyOptimizeDriver):
+    """
+    Optimum without the operational constraints, random feasible search, restricted optimum.
+
+    Parameters
+    ----------
+    **kwargs : dict
+        Driver options.
+
+    Attributes
+    ----------
+    stage_summary : dict
+        Stage name -> dict with ``evaluations``, ``failures``, ``success``, ``objective``,
+        ``max_violation``, ``x`` (normalized design) after a run.
+    radius_used : float or None
+        The ball radius of the last run (normalized units).
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.stage_summary = {}
+        self.radius_used = None
+        self._metadata = {'success': 1, 'msg': ''}
+        self._stage = None
+        self._switches = None
+
+    def _declare_options(self):
+        super()._declare_options()
+        self.options.declare(
+            'radius',
+            types=float,
+            default=0.1,
+            lower=1e-12,
+            desc='radius of the search and restriction ball in the normalized '
+            'design space (each design variable scaled to [0, 1])',
+        )
+        self.options.declare(
+            'max_samples',
+            types=int,
+            default=50,
+            lower=1,
+            desc='largest number of random samples in the search stage',
+        )
+        self.options.declare('seed', types=int, default=0, desc='seed of the random search')
+        self.options.declare(
+            'operational_constraints',
+            types=list,
+            default=[],
+            desc='names of the constraints left out of the first stage',
+        )
+        self.options.declare(
+            'radius_from_switches',
+            types=bool,
+            default=False,
+            desc='derive the radius from how often the operational constraints '
+            'switch between feasible and infeasible along the first path',
+        )
+        self.options.declare(
+            'feasibility_tol',
+            types=float,
+            default=1e-6,
+            lower=0.0,
+            desc='largest constraint violation (unscaled) of a feasible point',
+        )
+
+    def _get_name(self):
+        return f'RandomRestart_{self.options["optimizer"]}'
+
+    # --------------------------------------------------------------------------------------
+    # evaluation and recording
+
+    def _run_solve_nonlinear(self):
+        try:
+            out = super()._run_solve_nonlinear()
+        except om.AnalysisError:
+            self._metadata = {'success': 0, 'msg': traceback.format_exc()}
+            self._problem().model._clear_iprint()
+            self._count(failure=True)
+            raise
+        self._metadata = {'success': 1, 'msg': ''}
+        self._count(failure=False)
+        if self._stage == 'unconstrained' and self._switches is not None:
+            feas = self._violation(self._operational()) <= self.options['feasibility_tol']
+            self._switches.append(feas)
+        return out
+
+    def _get_recorder_metadata(self, case_name):
+        meta = dict(self._metadata)
+        meta['name'] = case_name
+        return meta
+
+    def _count(self, failure):
+        if self._stage is not None:
+            row = self.stage_summary.setdefault(self._stage, {'evaluations': 0, 'failures': 0})
+            row['evaluations'] += 1
+            row['failures'] += int(failure)
+
+    def _evaluate(self, x):
+        """Run the model at normalized design x, recorded under the stage; True if it ran."""
+        self._set_normalized(x)
+        rec = self._recording_iter
+        base = rec.prefix
+        rec.prefix = f'{base}_{self._stage}' if base else self._stage
+        try:
+            with RecordingDebugging(self._get_name(), self.iter_count, self):
+                try:
+                    self._run_solve_nonlinear()
+                    ok = True
+                except om.AnalysisError:
+                    ok = False
+        finally:
+            rec.prefix = base
+        self.iter_count += 1
+        return ok
+
+    # --------------------------------------------------------------------------------------
+    # design-space helpers
+
+    def _bounds(self):
+        lo, hi = [], []
+        for name, meta in self._designvars.items():
+            size = meta['size']
+            lo.append(np.broadcast_to(np.asarray(meta['lower'], float), (size,)))
+            hi.append(np.broadcast_to(np.asarray(meta['upper'], float), (size,)))
+        lo, hi = np.concatenate(lo), np.concatenate(hi)
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise RuntimeError(f'{self.msginfo}: every design variable needs finite bounds')
+        return lo, hi
+
+    def _normalized(self):
+        vals = self.get_design_var_values(driver_scaling=False)
+        x = np.concatenate([np.atleast_1d(vals[n]).ravel() for n in self._designvars])
+        return (x - self._lo) / (self._hi - self._lo)
+
+    def _set_normalized(self, xn):
+        x = self._lo + np.clip(xn, 0.0, 1.0) * (self._hi - self._lo)
+        i = 0
+        for name, meta in self._designvars.items():
+            self._set_design_var(name, x[i : i + meta['size']])
+            i += meta['size']
+
+    def _operational(self):
+        return [n for n in self.options['operational_constraints'] if n in self._all_cons]
+
+    def _violation(self, names=None):
+        active, self._cons = self._cons, self._all_cons  # read every constraint, not the stage's
+        try:
+            values = self.get_constraint_values(driver_scaling=False)
+        finally:
+            self._cons = active
+        worst = 0.0
+        for name in names if names is not None else list(self._all_cons):
+            meta = self._all_cons[name]
+            v = np.atleast_1d(values[name]).astype(float)
+            if meta['equals'] is not None:
+                worst = max(worst, float(np.max(np.abs(v - meta['equals']))))
+                continue
+            if meta['lower'] is not None:
+                worst = max(worst, float(np.max(np.atleast_1d(meta['lower']) - v)))
+            if meta['upper'] is not None:
+                worst = max(worst, float(np.max(v - np.atleast_1d(meta['upper']))))
+        return worst
+
+    def _objective(self):
+        values = self.get_objective_values(driver_scaling=True)
+        return float(np.ravel(next(iter(values.values())))[0])
+
+    # --------------------------------------------------------------------------------------
+    # stages
+
+    def _local(self, stage, cons, box=None):
+        """One local optimization with the constraints ``cons`` and optional box [lo, hi]."""
+        self._stage = stage
+        saved_cons, saved_bounds = self._cons, {}
+        self._cons = {n: m for n, m in self._all_cons.items() if n in cons}
+        rec = self._recording_iter
+        base = rec.prefix
+        rec.prefix = f'{base}_{stage}' if base else stage
+        if box is not None:
+            lo = self._lo + box[0] * (self._hi - self._lo)
+            hi = self._lo + box[1] * (self._hi - self._lo)
+            i = 0
+            for name, meta in self._designvars.items():
+                saved_bounds[name] = (meta['lower'], meta['upper'])
+                meta['lower'] = lo[i : i + meta['size']].copy()
+                meta['upper'] = hi[i : i + meta['size']].copy()
+                i += meta['size']
+            self._refresh_bounds()
+        try:
+            failed = super().run()
+            error = None
+        except om.AnalysisError as err:
+            failed, error = True, str(err)
+        finally:
+            self._cons = saved_cons
+            for name, (lo_, hi_) in saved_bounds.items():
+                self._designvars[name]['lower'], self._designvars[name]['upper'] = lo_, hi_
+            if saved_bounds:
+                self._refresh_bounds()
+            rec.prefix = base
+        row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
+        row.update({'success': not failed, 'error': error})
+        return not failed
+
+    def _refresh_bounds(self):
+        auto = self._autoscaler
+        auto._scaled_bounds['design_var'] = auto._compute_scaled_bounds('design_var')
+
+    def _note(self, stage, x):
+        row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
+        row.update(
+            {
+                'objective': self._objective(),
+                'max_violation': self._violation(),
+                'x': [float(v) for v in x],
+            }
+        )
+
+    def _radius(self, path_length):
+        r = self.options['radius']
+        if self.options['radius_from_switches'] and self._switches:
+            flips = int(np.sum(np.diff(np.asarray(self._switches, int)) != 0))
+            # the mean distance between switches along the path: a feasible island is at most
+            # about that wide, so a ball of that radius reaches the next one
+            r = max(1e-3, path_length / (flips + 1)) if path_length > 0 else r
+        return float(r)
+
+    def run(self):
+        """
+        Run the four stages.
+
+        Returns
+        -------
+        bool
+            Failure flag: True if no feasible design was found.
+        """
+        self.stage_summary = {}
+        self._all_cons = dict(self._cons)
+        self._lo, self._hi = self._bounds()
+        self._switches = [] if self.options['radius_from_switches'] else None
+        tol = self.options['feasibility_tol']
+        operational = set(self._operational())
+        others = [n for n in self._all_cons if n not in operational]
+        x0 = self._normalized()
+
+        self._local('unconstrained', others)
+        x1 = self._normalized()
+        path_length = float(np.linalg.norm(x1 - x0))
+        self._stage = 'check'
+        ok = self._evaluate(x1)
+        self._note('check', x1)
+        r = self.radius_used = self._radius(path_length)
+        if ok and self._violation() <= tol:
+            self.stage_summary['check']['feasible'] = True
+            self._stage = None
+            return False
+
+        self._stage = 'search'
+        rng = np.random.default_rng(self.options['seed'])
+        xf = None
+        for _ in range(self.options['max_samples']):
+            d = rng.normal(size=x1.size)
+            d *= r * rng.random() ** (1.0 / x1.size) / np.linalg.norm(d)
+            xs = np.clip(x1 + d, 0.0, 1.0)
+            if self._evaluate(xs) and self._violation() <= tol:
+                xf = xs
+                break
+        if xf is None:
+            self.stage_summary['search'].update({'feasible': False})
+            self._stage = None
+            self._set_normalized(x1)
+            return True
+        self._note('search', xf)
+        box = (np.clip(xf - r, 0.0, 1.0), np.clip(xf + r, 0.0, 1.0))
+        self._set_normalized(xf)
+        done = self._local('restricted', list(self._all_cons), box=box)
+        x2 = self._normalized()
+        self._stage = 'final'
+        good = self._evaluate(x2) and self._violation() <= tol
+        if not good:
+            # the restricted stage failed or ended infeasible: fall back to the feasible sample
+            self._evaluate(xf)
+            x2 = xf
+        self._note('restricted', x2)
+        self._stage = None
+        return not (done or good) and self._violation() > tol

@@ -1,0 +1,154 @@
+"""RandomRestartDriver on small analytic problems with disconnected feasible regions."""
+
+import numpy as np
+import openmdao.api as om
+import pytest
+
+from scmdao.drivers.random_restart import RandomRestartDriver
+
+
+class Islands(om.ExplicitComponent):
+    """
+    f = (x - 2.2)^2 + (y - 1)^2 with the operational constraint g = cos(2 pi x) >= 0.8.
+
+    The feasible set is the union of the strips |x - k| <= 0.1024 (k integer): disconnected.
+    The unconstrained optimum (2.2, 1) is infeasible; the best feasible point is x = 2.1024 on
+    the strip around 2, f = 0.0095, while the strip around 3 gives at best f = 0.475. The model
+    fails (AnalysisError) for x > 3.95 and in 2.27 < x < 2.33, next to the unconstrained optimum.
+    """
+
+    def setup(self):
+        self.add_input('x', 3.6)
+        self.add_input('y', 0.0)
+        self.add_output('f')
+        self.add_output('g')
+        self.add_output('h')
+        self.declare_partials('*', '*')
+
+    def compute(self, i, o):
+        x = i['x'][0]
+        if x > 3.95 or 2.27 < x < 2.33:
+            raise om.AnalysisError(f'x = {x} is in a failure zone')
+        o['f'] = (i['x'] - 2.2) ** 2 + (i['y'] - 1.0) ** 2
+        o['g'] = np.cos(2 * np.pi * i['x'])
+        o['h'] = i['x'] + i['y']
+
+    def compute_partials(self, i, J):
+        J['f', 'x'] = 2 * (i['x'] - 2.2)
+        J['f', 'y'] = 2 * (i['y'] - 1.0)
+        J['g', 'x'] = -2 * np.pi * np.sin(2 * np.pi * i['x'])
+        J['g', 'y'] = 0.0
+        J['h', 'x'] = 1.0
+        J['h', 'y'] = 1.0
+
+
+def build(driver, path, x0=3.6):
+    p = om.Problem(reports=False)
+    p.model.add_subsystem('c', Islands(), promotes=['*'])
+    p.model.add_design_var('x', lower=0.0, upper=4.0)
+    p.model.add_design_var('y', lower=-1.0, upper=2.0)
+    p.model.add_objective('f')
+    p.model.add_constraint('g', lower=0.8)
+    p.model.add_constraint('h', upper=10.0)
+    p.driver = driver
+    p.driver.add_recorder(om.SqliteRecorder(str(path)))
+    p.setup()
+    p.set_val('x', x0)
+    return p
+
+
+def rr(**kw):
+    opts = dict(
+        optimizer='SLSQP', tol=1e-10, disp=False, radius=0.15, seed=3, operational_constraints=['g']
+    )
+    opts.update(kw)
+    return RandomRestartDriver(**opts)
+
+
+BEST_X = 2.0 + np.arccos(0.8) / (2 * np.pi)  # 2.1024, on the strip around 2
+
+
+def test_plain_slsqp_fails_from_the_same_start_the_driver_succeeds_from(tmp_path):
+    plain = build(
+        om.ScipyOptimizeDriver(optimizer='SLSQP', tol=1e-10, disp=False),
+        tmp_path / 'plain.sql',
+        x0=3.6,
+    )
+    with pytest.raises(om.AnalysisError):
+        plain.run_driver()
+    d = rr()
+    p = build(d, tmp_path / 'rr.sql', x0=3.6)
+    assert p.run_driver().success
+    assert p.get_val('x')[0] == pytest.approx(BEST_X, abs=1e-6)
+    assert p.get_val('g')[0] >= 0.8 - 1e-9
+    assert set(d.stage_summary) >= {'unconstrained', 'check', 'search', 'restricted'}
+    assert d.stage_summary['check']['max_violation'] > 0.1  # the first optimum is infeasible
+
+
+def test_plain_slsqp_ends_on_the_worse_island_the_driver_finds_the_better(tmp_path):
+    plain = build(
+        om.ScipyOptimizeDriver(optimizer='SLSQP', tol=1e-10, disp=False),
+        tmp_path / 'plain.sql',
+        x0=2.95,
+    )
+    plain.run_driver()
+    assert plain.get_val('x')[0] == pytest.approx(3.0 - (BEST_X - 2.0), abs=1e-6)  # 2.8976
+    p = build(rr(), tmp_path / 'rr.sql', x0=2.95)
+    p.run_driver()
+    assert p.get_val('x')[0] == pytest.approx(BEST_X, abs=1e-6)
+    # f = 0.0095 against 0.4866 on the strip around 3
+    assert p.get_val('f')[0] == pytest.approx((BEST_X - 2.2) ** 2, abs=1e-8)
+    assert p.get_val('f')[0] < 0.05 * plain.get_val('f')[0]
+
+
+def test_failures_are_recorded_as_failed_and_counted(tmp_path):
+    # a ball around the unconstrained optimum (2.2, 1) that covers the failure zone 2.27..2.33
+    d = rr(radius=0.1, seed=0, max_samples=200)
+    p = build(d, tmp_path / 'rr.sql')
+    p.run_driver()
+    cr = om.CaseReader(str(tmp_path / 'rr.sql'))
+    cases = [cr.get_case(c) for c in cr.list_cases('driver', out_stream=None)]
+    failed = [c for c in cases if not c.success]
+    n_fail = sum(row.get('failures', 0) for row in d.stage_summary.values())
+    assert n_fail > 0 and len(failed) == n_fail
+    assert all('failure zone' in c.msg for c in failed)
+    names = [c.name for c in cases]
+    assert len(names) == len(set(names))  # no recorded case is overwritten
+    assert any(n.startswith('search') for n in names)
+
+
+def test_same_seed_same_cases(tmp_path):
+    runs = []
+    for k in range(2):
+        p = build(rr(seed=11), tmp_path / f'r{k}.sql')
+        p.run_driver()
+        cr = om.CaseReader(str(tmp_path / f'r{k}.sql'))
+        runs.append(
+            [
+                (c, float(cr.get_case(c).get_val('x')[0]))
+                for c in cr.list_cases('driver', out_stream=None)
+            ]
+        )
+    assert runs[0] == runs[1]
+    p = build(rr(seed=12), tmp_path / 'r2.sql')
+    p.run_driver()
+    cr = om.CaseReader(str(tmp_path / 'r2.sql'))
+    other = [
+        (c, float(cr.get_case(c).get_val('x')[0])) for c in cr.list_cases('driver', out_stream=None)
+    ]
+    assert other != runs[0]
+
+
+def test_feasible_first_optimum_stops_at_check(tmp_path):
+    d = rr(operational_constraints=[])
+    p = build(d, tmp_path / 'rr.sql', x0=2.05)
+    p.run_driver()
+    assert d.stage_summary['check'].get('feasible') is True
+    assert 'search' not in d.stage_summary
+
+
+def test_radius_from_switches(tmp_path):
+    d = rr(radius_from_switches=True)
+    p = build(d, tmp_path / 'rr.sql')
+    p.run_driver()
+    assert d.radius_used is not None and 0.0 < d.radius_used <= 1.0
