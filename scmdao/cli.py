@@ -95,6 +95,11 @@ def _run(args):
     text = report.read_text()
     start = text.find('## Performance')
     print(text[start : text.find('## Constraints')].strip())
+    if 'error' in s:
+        print(
+            f'\nthe run stopped on a failed analysis (SLSQP cannot go on after one): '
+            f'{s["error"][:600]}'
+        )
     print(
         f'\n{case.name}: {"success" if s["success"] else "FAILED"}; wrote {out}/summary.json, '
         f'{out}/report.md, {out}/cases.sql'

@@ -13,9 +13,11 @@ def _case(**top):
 
 
 def test_shipped_cases_load():
-    for name in ('nominal', 'a1_reduced', 'a2_full'):
-        case = load_case(f'cases/{name}.toml')
-        assert case.name == name
+    from pathlib import Path
+
+    for path in sorted(Path('cases').glob('*.toml')):
+        case = load_case(path)
+        assert case.name == path.stem
         for k, (lo, hi) in case.bounds.items():
             assert lo <= case.design[k] <= hi
 
@@ -51,6 +53,10 @@ def test_shipped_cases_load():
         ({'constraints': {'cone_length_ratio': [0.1, 1.5]}}, ['cone_length_ratio', '(0, 1)']),
         ({'driver': {'name': 'NEWTON'}}, ['driver.name', 'NEWTON', 'SLSQP']),
         ({'driver': {'maxiter': 0}}, ['driver.maxiter', '>= 1']),
+        ({'driver': {'name': 'RandomRestart', 'radius': 0.0}}, ['driver.radius', '> 0']),
+        ({'driver': {'name': 'RandomRestart', 'radius': -0.2}}, ['driver.radius', '-0.2']),
+        ({'driver': {'radius': 0.2}}, ['RandomRestart', 'SLSQP']),
+        ({'driver': {'name': 'RandomRestart', 'max_samples': 0}}, ['max_samples', '>= 1']),
         ({'environment': {'depth': -1.0}}, ['depth', '-1.0']),
         ({'environment': {'cavity_pressure': 2e6}}, ['cavity_pressure', 'ambient']),
     ],

@@ -13,10 +13,13 @@ import openmdao.api as om
 
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.core.options import declare_environment, declare_model_options
+from scmdao.drivers.random_restart import RandomRestartDriver
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.geometry.geometry_comp import GeometryMass
+from scmdao.maneuver.maneuver_comp import Maneuver
+from scmdao.maneuver.solve import DEFAULT_INTERVALS
 from scmdao.performance.breguet import BreguetRange
 from scmdao.trim.residuals import initial_guess, turn_rate
 from scmdao.trim.solve import TrimError, trim
@@ -201,10 +204,43 @@ def build_problem(
         model.add_constraint(k, lower=lo, upper=hi)
     model.add_objective('range', ref=-1000.0)
 
-    if driver:
-        prob.driver = om.ScipyOptimizeDriver(
-            optimizer='SLSQP', maxiter=case.driver['maxiter'], tol=case.driver['tol'], disp=False
+    if case.maneuver is not None:
+        man = case.maneuver
+        model.add_subsystem(
+            'maneuver',
+            Maneuver(
+                heading_change_deg=man['heading_change_deg'],
+                intervals=man.get('intervals', DEFAULT_INTERVALS),
+                environment=env,
+                model_options=model_options,
+            ),
+            promotes_inputs=list(DESIGN_INPUTS),
+            promotes_outputs=['maneuver_time'],
         )
+        model.add_constraint('maneuver_time', upper=man['max_time'], ref=man['max_time'])
+
+    if driver:
+        drv = case.driver
+        if drv['name'] == 'RandomRestart':
+            operational = ['maneuver_time'] if case.maneuver is not None else []
+            if case.turn_load_factor is not None:
+                operational += [f'turn_trim.{k}' for k in _RESIDUAL_REF]
+                operational += ['turn_trim.fin_immersion', 'turn_trim.planing_margin']
+            prob.driver = RandomRestartDriver(
+                optimizer='SLSQP',
+                maxiter=drv['maxiter'],
+                tol=drv['tol'],
+                disp=False,
+                radius=drv['radius'],
+                max_samples=drv['max_samples'],
+                seed=drv['seed'],
+                radius_from_switches=drv['radius_from_switches'],
+                operational_constraints=operational,
+            )
+        else:
+            prob.driver = om.ScipyOptimizeDriver(
+                optimizer='SLSQP', maxiter=drv['maxiter'], tol=drv['tol'], disp=False
+            )
         if recorder is not None:
             prob.driver.add_recorder(recorder)
             ro = prob.driver.recording_options

@@ -14,7 +14,7 @@ from pathlib import Path
 from scmdao.cavity.environment import Environment
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 
-DRIVERS = ('SLSQP',)
+DRIVERS = ('SLSQP', 'RandomRestart')
 _TOP_KEYS = {
     'name',
     'description',
@@ -32,7 +32,7 @@ _CONSTRAINT_KEYS = {
     'turn',
     'maneuver',
 }
-_DRIVER_KEYS = {'name', 'maxiter', 'tol'}
+_DRIVER_KEYS = {'name', 'maxiter', 'tol', 'radius', 'max_samples', 'seed', 'radius_from_switches'}
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
 
@@ -245,6 +245,36 @@ def case_from_dict(data, name='case', source=None):
     if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:
         raise CaseError(f'driver.maxiter = {maxiter!r} must be an integer >= 1')
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
+    drv = {'name': dname, 'maxiter': maxiter, 'tol': tol}
+    restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches'}
+    if dname != 'RandomRestart' and restart_keys & set(drv_t):
+        raise CaseError(
+            f'driver keys {sorted(restart_keys & set(drv_t))} need '
+            f"driver.name = 'RandomRestart', not {dname!r}"
+        )
+    if dname == 'RandomRestart':
+        radius = drv_t.get('radius', 0.1)
+        if (
+            isinstance(radius, bool)
+            or not isinstance(radius, (int, float))
+            or not (math.isfinite(radius) and radius > 0.0)
+        ):
+            raise CaseError(
+                f'driver.radius = {radius!r} must be a number > 0 (normalized '
+                f'design space, each variable scaled to [0, 1])'
+            )
+        samples = drv_t.get('max_samples', 50)
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise CaseError(f'driver.max_samples = {samples!r} must be an integer >= 1')
+        seed = drv_t.get('seed', 0)
+        if isinstance(seed, bool) or not isinstance(seed, int):
+            raise CaseError(f'driver.seed = {seed!r} must be an integer')
+        switches = drv_t.get('radius_from_switches', False)
+        if not isinstance(switches, bool):
+            raise CaseError(f'driver.radius_from_switches = {switches!r} must be true or false')
+        drv.update(
+            radius=float(radius), max_samples=samples, seed=seed, radius_from_switches=switches
+        )
 
     return Case(
         name=cname,
@@ -257,7 +287,7 @@ def case_from_dict(data, name='case', source=None):
         ratio_bounds=ratios,
         turn_load_factor=turn,
         maneuver=maneuver,
-        driver={'name': dname, 'maxiter': maxiter, 'tol': tol},
+        driver=drv,
         source=source,
     )
 

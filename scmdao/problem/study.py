@@ -64,6 +64,25 @@ def performance(design, env, opts=DEFAULT_OPTIONS):
     }
 
 
+def _maneuver_time(design, case, opts):
+    """The maneuver time of a design under the case's maneuver settings (None if it fails)."""
+    from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
+    from scmdao.maneuver.transcription import ManeuverError
+
+    man = case.maneuver
+    try:
+        r = maneuver(
+            design,
+            heading_change_deg=man['heading_change_deg'],
+            intervals=man.get('intervals', DEFAULT_INTERVALS),
+            env=case.environment,
+            opts=opts,
+        )
+    except ManeuverError:
+        return None
+    return float(r.objective)
+
+
 def _controls(prob, group):
     return {
         'thrust_N': float(prob.get_val(f'{group}.thrust')[0]),
@@ -125,12 +144,17 @@ def summarize(prob, case, wall_s, opts=DEFAULT_OPTIONS):
             'speed_mps': design['speed'],
             'thrust_N': thrust,
             'mass_kg': float(prob.get_val('mass')[0]),
-            'maneuver_time_s': None,
+            'maneuver_time_s': (
+                float(prob.get_val('maneuver_time')[0]) if case.maneuver is not None else None
+            ),
         },
         'constraints': cons,
         'active_bounds': active,
         'n_model_evals': int(prob.model.iter_count),
         'n_driver_iterations': int(driver.iter_count),
+        'n_maneuver_solves': (
+            int(prob.model.maneuver.n_solves) if case.maneuver is not None else 0
+        ),
         'wall_s': float(wall_s),
     }
     if case.turn_load_factor is not None:
@@ -138,6 +162,11 @@ def summarize(prob, case, wall_s, opts=DEFAULT_OPTIONS):
         summary['turn_load_factor'] = case.turn_load_factor
     nominal = dict(nominal_design())
     summary['nominal'] = performance(nominal, case.environment, opts)
+    if case.maneuver is not None:
+        summary['nominal']['maneuver_time_s'] = _maneuver_time(nominal, case, opts)
+    if hasattr(driver, 'stage_summary'):
+        summary['stages'] = driver.stage_summary
+        summary['radius'] = driver.radius_used
     # The standalone trim of the optimum, to compare with the optimizer's trim unknowns.
     full = dict(case.design)
     full.update(design)
@@ -185,6 +214,7 @@ def write_report(summary, path):
         f'{s["n_driver_iterations"]} driver iterations, {s["n_model_evals"]} model '
         f'evaluations, {s["wall_s"]:.1f} s.',
         '',
+        *([f'The run stopped on a failed analysis: {s["error"]}', ''] if 'error' in s else []),
         '## Optimal design against its bounds',
         '',
         '| variable | nominal | lower | optimum | upper | at bound |',
@@ -295,11 +325,23 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
             title=f'scmdao: {case.name}',
         )
     t0 = time.perf_counter()
+    error = None
     try:
         prob.run_driver()
+    except om.AnalysisError as err:
+        # ScipyOptimizeDriver (SLSQP) cannot back off from a failed analysis: the run ends here.
+        # Every case evaluated so far is in cases.sql; the summary says why the run stopped.
+        error = str(err)
+        prob.driver.result.success = False
     finally:
         prob.cleanup()
     summary = summarize(prob, case, time.perf_counter() - t0, opts)
+    if error is not None:
+        # the model's outputs are those of the failed evaluation: report no numbers for them
+        summary['success'] = summary['converged'] = summary['feasible'] = False
+        summary['error'] = error
+        summary['performance'] = {k: None for k in summary['performance']}
+        summary['constraints'] = {}
     (out / 'summary.json').write_text(json.dumps(summary, indent=2))
     write_report(summary, out / 'report.md')
     return summary
