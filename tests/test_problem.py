@@ -64,3 +64,14 @@ def test_a1_optimum_trim_matches_standalone(tmp_path):
     r = trim(design, env=case.environment)
     assert r.thrust == pytest.approx(s['controls']['thrust_N'], rel=1e-6)
     assert r.cavitator_angle == pytest.approx(np.deg2rad(s['controls']['cavitator_deg']), abs=1e-4)
+
+
+def test_b_relaxed_check_totals_with_the_maneuver():
+    """The assembled model with the turning trim and the maneuver constraint (SPEC 8)."""
+    prob = build_problem(load_case('cases/b_relaxed.toml'), driver=False)
+    prob.run_model()
+    assert prob.get_val('maneuver_time')[0] == pytest.approx(4.99, rel=0.02)
+    data = prob.check_totals(method='fd', form='central', step=1e-6, out_stream=None)
+    assert_check_totals(data, atol=1e-4, rtol=2e-5)
+    # the maneuver was solved once per distinct design, not once per model evaluation
+    assert prob.model.maneuver.n_solves <= 5

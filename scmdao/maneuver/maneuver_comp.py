@@ -37,6 +37,7 @@ class Maneuver(om.ExplicitComponent):
         super().__init__(**kwargs)
         self.result = None
         self.n_solves = 0
+        self._solved_at = None
 
     def initialize(self):
         """Declare options."""
@@ -118,6 +119,11 @@ class Maneuver(om.ExplicitComponent):
             Unscaled, dimensional output variables read via outputs[key].
         """
         vals = self._values(inputs)
+        if self.result is not None and vals == self._solved_at:
+            # the same design as the last solve (OpenMDAO re-runs every component of the model,
+            # e.g. for finite differences on other variables): nothing to solve
+            self._write(self.result, outputs)
+            return
         warm = self.result if self.options['warm_start'] else None
         self.n_solves += 1
         try:
@@ -134,6 +140,10 @@ class Maneuver(om.ExplicitComponent):
             raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         self.result = r
         self._solved_at = vals
+        self._write(r, outputs)
+
+    @staticmethod
+    def _write(r, outputs):
         outputs['maneuver_time'] = r.objective
         outputs['maneuver_iterations'] = r.iterations
         outputs['maneuver_status'] = 0.0 if r.status == 'Solve_Succeeded' else 1.0

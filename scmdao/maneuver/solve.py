@@ -68,6 +68,25 @@ def _design(design, speed):
     return d
 
 
+def _level_trim(d, env, opts, limits, warm_start):
+    """The level trim that starts the maneuver: from the default guess, else from a warm start."""
+    guesses = [None]
+    if warm_start is not None:
+        y0 = [
+            warm_start.states[k][0] for k in ('roll', 'pitch', 'yaw', 'u', 'v', 'w', 'p', 'q', 'r')
+        ]
+        guesses.append(np.array(y0 + list(warm_start.start_controls.values())))
+    err = None
+    for guess in guesses:
+        try:
+            return trim(d, env=env, opts=opts, limits=limits.controls, guess=guess).vector
+        except TrimError as e:
+            err = e
+    raise ManeuverError(
+        f'the design cannot trim in level flight, so it cannot start the maneuver: {err}'
+    )
+
+
 def maneuver(
     design=None,
     speed=None,
@@ -130,12 +149,7 @@ def maneuver(
             )
         )
     if not (results and results[-1].success):
-        try:
-            level = trim(d, env=env, opts=opts, limits=limits.controls).vector
-        except TrimError as err:
-            raise ManeuverError(
-                f'the design cannot trim in level flight, so it cannot start the maneuver: {err}'
-            ) from None
+        level = _level_trim(d, env, opts, limits, warm_start)
         for n in start_load_factors:
             try:
                 turn = trim(d, load_factor=n, env=env, opts=opts, limits=limits.controls).vector
