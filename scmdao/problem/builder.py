@@ -158,7 +158,7 @@ def build_problem(
     Returns
     -------
     om.Problem
-        The set-up problem, with the start design and trims loaded.
+        The set-up problem (``final_setup`` done), with the start design and trims loaded.
     """
     env = case.environment
     prob = om.Problem(name=name or case.name, reports=reports)
@@ -249,4 +249,6 @@ def build_problem(
     prob.setup()
     for group, n in conditions:
         _set_trim(prob, group, _trim_start(case, n))
+    # final setup now, so that driver variables, constraints and N2 are available at once
+    prob.final_setup()
     return prob
