@@ -178,6 +178,18 @@ def _maneuver(args):
     return 0 if r.success else 1
 
 
+def _plot(args):
+    from scmdao.problem.plots import write_plots
+
+    cases_sql = Path(args.cases_sql)
+    if not cases_sql.is_file():
+        print(f'scmdao: no recorder file {cases_sql}', file=sys.stderr)
+        return 2
+    for path in write_plots(cases_sql, args.out):
+        print(path)
+    return 0
+
+
 def _n2(args):
     import openmdao.api as om
 
@@ -243,6 +255,12 @@ def main(argv=None):
     p.add_argument('--intervals', type=int, default=None, help='grid intervals (default 40)')
     p.add_argument('--out', default=None, help='output directory (default out/<case>_maneuver)')
     p.set_defaults(func=_maneuver)
+    p = sub.add_parser('plot', help='history and configuration plots of a recorder file')
+    p.add_argument('cases_sql', help="recorder file, e.g. a study's DIR/cases.sql")
+    p.add_argument(
+        '--out', default=None, help='output directory (default: that of the recorder file)'
+    )
+    p.set_defaults(func=_plot)
     p = sub.add_parser('n2', help='write the N2 diagrams of cases (default n2_diagrams/)')
     p.add_argument('cases', nargs='+', help='case files (TOML)')
     p.add_argument('--out', default='n2_diagrams', help='output directory')

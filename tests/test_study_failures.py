@@ -38,4 +38,8 @@ def test_failed_analysis_ends_slsqp_run_with_a_clear_summary(tmp_path, monkeypat
     assert on_file['error'] == s['error']
     assert 'stopped on a failed analysis' in (tmp_path / 'fail' / 'report.md').read_text()
     cr = om.CaseReader(str(tmp_path / 'fail' / 'cases.sql'))
-    assert len(cr.list_cases('driver', out_stream=None)) >= 4
+    cases = [cr.get_case(c) for c in cr.list_cases('driver', out_stream=None)]
+    assert len(cases) >= 4
+    # the failed evaluation is on file, marked failed with the error (not as a success)
+    assert not cases[-1].success and 'injected failure' in cases[-1].msg
+    assert all(c.success for c in cases[:-1])

@@ -25,7 +25,42 @@ import openmdao.api as om
 from openmdao.core.driver import RecordingDebugging
 
 
-class RandomRestartDriver(om.ScipyOptimizeDriver):
+class FailureRecording:
+    """
+    Driver mixin: a model evaluation that raises ``om.AnalysisError`` is recorded as failed.
+
+    OpenMDAO's recorders take ``success`` and ``msg`` from the driver's recorder metadata, which
+    ScipyOptimizeDriver leaves at ``success=1``; this mixin sets them from the evaluation.
+    """
+
+    _metadata = {'success': 1, 'msg': ''}
+
+    def _run_solve_nonlinear(self):
+        try:
+            out = super()._run_solve_nonlinear()
+        except om.AnalysisError:
+            self._metadata = {'success': 0, 'msg': traceback.format_exc()}
+            self._problem().model._clear_iprint()
+            self._on_evaluation(failure=True)
+            raise
+        self._metadata = {'success': 1, 'msg': ''}
+        self._on_evaluation(failure=False)
+        return out
+
+    def _on_evaluation(self, failure):
+        """Hook called after every model evaluation."""
+
+    def _get_recorder_metadata(self, case_name):
+        meta = dict(self._metadata)
+        meta['name'] = case_name
+        return meta
+
+
+class RecordingScipyOptimizeDriver(FailureRecording, om.ScipyOptimizeDriver):
+    """ScipyOptimizeDriver whose recorder marks failed analyses with ``success=0``."""
+
+
+class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
     """
     Optimum without the operational constraints, random feasible search, restricted optimum.
 
@@ -96,25 +131,11 @@ class RandomRestartDriver(om.ScipyOptimizeDriver):
     # --------------------------------------------------------------------------------------
     # evaluation and recording
 
-    def _run_solve_nonlinear(self):
-        try:
-            out = super()._run_solve_nonlinear()
-        except om.AnalysisError:
-            self._metadata = {'success': 0, 'msg': traceback.format_exc()}
-            self._problem().model._clear_iprint()
-            self._count(failure=True)
-            raise
-        self._metadata = {'success': 1, 'msg': ''}
-        self._count(failure=False)
-        if self._stage == 'unconstrained' and self._switches is not None:
+    def _on_evaluation(self, failure):
+        self._count(failure)
+        if not failure and self._stage == 'unconstrained' and self._switches is not None:
             feas = self._violation(self._operational()) <= self.options['feasibility_tol']
             self._switches.append(feas)
-        return out
-
-    def _get_recorder_metadata(self, case_name):
-        meta = dict(self._metadata)
-        meta['name'] = case_name
-        return meta
 
     def _count(self, failure):
         if self._stage is not None:

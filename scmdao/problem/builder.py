@@ -13,7 +13,7 @@ import openmdao.api as om
 
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.core.options import declare_environment, declare_model_options
-from scmdao.drivers.random_restart import RandomRestartDriver
+from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS
@@ -238,7 +238,7 @@ def build_problem(
                 operational_constraints=operational,
             )
         else:
-            prob.driver = om.ScipyOptimizeDriver(
+            prob.driver = RecordingScipyOptimizeDriver(
                 optimizer='SLSQP', maxiter=drv['maxiter'], tol=drv['tol'], disp=False
             )
         if recorder is not None:

@@ -2,7 +2,8 @@
 Running a study: the driver, the recorder, and the summary and report a user compares.
 
 `run_study` writes into the output directory ``cases.sql`` (the driver's SqliteRecorder),
-``summary.json`` and ``report.md``, and an N2 diagram to ``n2_diagrams/<case>.html``.
+``summary.json``, ``report.md``, ``history.png`` and ``configuration.png`` (both from the recorder
+file alone), and an N2 diagram to ``n2_diagrams/<case>.html``.
 """
 
 import json
@@ -344,4 +345,13 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         summary['constraints'] = {}
     (out / 'summary.json').write_text(json.dumps(summary, indent=2))
     write_report(summary, out / 'report.md')
+    try:
+        # history.png and configuration.png from cases.sql; a plot never costs the summary
+        from scmdao.problem.plots import write_plots
+
+        write_plots(out / 'cases.sql', out)
+    except Exception as err:
+        import sys
+
+        print(f'scmdao: warning: could not write the plots in {out}: {err!r}', file=sys.stderr)
     return summary
