@@ -90,7 +90,13 @@ def _run(args):
 
     case = load_case(args.case)
     out = args.out or os.path.join('out', case.name)
-    s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir)
+    try:
+        s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir, resume=args.resume)
+    except ValueError as err:
+        if not args.resume:
+            raise
+        print(f'scmdao: cannot resume: {err}', file=sys.stderr)
+        return 2
     report = Path(out) / 'report.md'
     text = report.read_text()
     start = text.find('## Performance')
@@ -240,6 +246,12 @@ def main(argv=None):
     p.add_argument('--out', default=None, help='output directory (default out/<case>)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
     p.add_argument('--n2-dir', default='n2_diagrams', help='directory of the N2 diagram')
+    p.add_argument(
+        '--resume',
+        action='store_true',
+        help='continue an interrupted run from the last design recorded in '
+        'DIR/cases.sql (kept as DIR/cases.part<k>.sql)',
+    )
     p.set_defaults(func=_run)
     p = sub.add_parser('map', help='level-flight design-space map over two design variables')
     p.add_argument('case', help='case file (TOML)')

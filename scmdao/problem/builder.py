@@ -202,7 +202,8 @@ def build_problem(
         )
     for k, (lo, hi) in case.ratio_bounds.items():
         model.add_constraint(k, lower=lo, upper=hi)
-    model.add_objective('range', ref=-1000.0)
+    # minimize -range; the reference range sets the size of SLSQP's first steps (docs/drivers.md)
+    model.add_objective('range', ref=-case.driver['objective_ref'])
 
     if case.maneuver is not None:
         man = case.maneuver

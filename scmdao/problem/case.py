@@ -102,7 +102,8 @@ class Case:
     maneuver : dict or None
         Maneuver constraint settings (``max_time`` s, ``heading_change_deg``), or None.
     driver : dict
-        ``name``, ``maxiter``, ``tol``.
+        ``name``, ``maxiter``, ``tol``, ``objective_ref`` (the range, in m, that scales the
+        objective), and the RandomRestart options when that driver is chosen.
     source : str or None
         Path of the file the case came from.
     """
@@ -117,7 +118,14 @@ class Case:
     ratio_bounds: dict = field(default_factory=dict)
     turn_load_factor: float = None
     maneuver: dict = None
-    driver: dict = field(default_factory=lambda: {'name': 'SLSQP', 'maxiter': 200, 'tol': 1e-9})
+    driver: dict = field(
+        default_factory=lambda: {
+            'name': 'SLSQP',
+            'maxiter': 200,
+            'tol': 1e-9,
+            'objective_ref': 1.0e4,
+        }
+    )
     source: str = None
 
 
@@ -245,7 +253,8 @@ def case_from_dict(data, name='case', source=None):
     if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:
         raise CaseError(f'driver.maxiter = {maxiter!r} must be an integer >= 1')
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
-    drv = {'name': dname, 'maxiter': maxiter, 'tol': tol}
+    ref = _num('driver.objective_ref', drv_t.get('objective_ref', 1.0e4), positive=True)
+    drv = {'name': dname, 'maxiter': maxiter, 'tol': tol, 'objective_ref': ref}
     restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches'}
     if dname != 'RandomRestart' and restart_keys & set(drv_t):
         raise CaseError(

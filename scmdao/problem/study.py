@@ -288,7 +288,34 @@ def write_report(summary, path):
     Path(path).write_text('\n'.join(lines))
 
 
-def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS):
+def _last_recorded_design(path):
+    """The design variables of the last successful driver case in a recorder file."""
+    cr = om.CaseReader(str(path))
+    names = cr.list_cases('driver', recurse=False, out_stream=None)
+    for name in reversed(names):
+        case = cr.get_case(name)
+        if case.success:
+            return name, case.get_design_vars(scaled=False)
+    raise ValueError(f'recorder file {str(path)!r} holds no successful driver case to resume from')
+
+
+def _resume_into(prob, out):
+    """Set the problem at the last recorded design of ``out/cases.sql``, kept as a part file."""
+    rec = out / 'cases.sql'
+    if not rec.is_file():
+        raise ValueError(f'--resume: no recorder file {str(rec)!r} to resume from')
+    name, dvs = _last_recorded_design(rec)
+    k = 1
+    while (out / f'cases.part{k}.sql').exists():
+        k += 1
+    part = out / f'cases.part{k}.sql'
+    rec.rename(part)
+    for key, val in dvs.items():
+        prob.set_val(key, val)
+    return {'file': part.name, 'case': name}
+
+
+def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS, resume=False):
     """
     Run a case's driver with a recorder and write its summary, report and N2 diagram.
 
@@ -304,6 +331,10 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         Directory of the N2 diagram ``<case>.html``; None for no diagram.
     opts : ModelOptions
         Model options.
+    resume : bool
+        Continue an interrupted run: start the driver from the last successful case recorded in
+        ``out_dir/cases.sql``. That file is kept, renamed ``cases.part<k>.sql``, and the resumed
+        run records into a new ``cases.sql``: no recorded case is lost.
 
     Returns
     -------
@@ -312,8 +343,15 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    recorder = om.SqliteRecorder(str(out / 'cases.sql'))
-    prob = build_problem(case, model_options=opts, recorder=recorder)
+    if resume:
+        # read the interrupted run before anything is written, so a bad request changes nothing
+        _last_recorded_design(out / 'cases.sql') if (out / 'cases.sql').is_file() else None
+    prob = build_problem(case, model_options=opts, driver=True, recorder=None)
+    resumed = _resume_into(prob, out) if resume else None
+    prob.driver.add_recorder(om.SqliteRecorder(str(out / 'cases.sql')))
+    ro = prob.driver.recording_options
+    ro['includes'] = ['*']
+    ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
     if not quiet:
         prob.driver.add_recorder(ProgressRecorder(label=f'[{case.name}] '))
     prob.final_setup()
@@ -337,6 +375,8 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     finally:
         prob.cleanup()
     summary = summarize(prob, case, time.perf_counter() - t0, opts)
+    if resumed is not None:
+        summary['resumed_from'] = resumed
     if error is not None:
         # the model's outputs are those of the failed evaluation: report no numbers for them
         summary['success'] = summary['converged'] = summary['feasible'] = False

@@ -1,0 +1,112 @@
+"""An interrupted study keeps every recorded case, and --resume reaches the same optimum."""
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import openmdao.api as om
+import pytest
+
+from scmdao.cli import main
+
+
+def _count(path):
+    try:
+        with sqlite3.connect(f'file:{path}?mode=ro', uri=True, timeout=0.2) as con:
+            return con.execute('SELECT COUNT(*) FROM driver_iterations').fetchone()[0]
+    except sqlite3.Error:
+        return 0
+
+
+def test_kill_then_resume_gives_the_same_optimum(tmp_path):
+    out = tmp_path / 'a2'
+    env = dict(os.environ, OPENMDAO_REPORTS='0')
+    cmd = [
+        sys.executable,
+        '-m',
+        'scmdao.cli',
+        'run',
+        'cases/a2_full.toml',
+        '--out',
+        str(out),
+        '--quiet',
+        '--n2-dir',
+        str(tmp_path / 'n2'),
+    ]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    while _count(out / 'cases.sql') < 60 and time.time() - t0 < 120:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (out / 'summary.json').exists(), 'the run finished before it could be killed'
+    # every case recorded before the kill is readable
+    killed = om.CaseReader(str(out / 'cases.sql')).list_cases('driver', out_stream=None)
+    assert len(killed) >= 60
+
+    assert (
+        main(
+            [
+                'run',
+                'cases/a2_full.toml',
+                '--out',
+                str(out),
+                '--quiet',
+                '--n2-dir',
+                str(tmp_path / 'n2'),
+                '--resume',
+            ]
+        )
+        == 0
+    )
+    resumed = json.loads((out / 'summary.json').read_text())
+    assert resumed['success']
+    assert resumed['resumed_from']['file'] == 'cases.part1.sql'
+    # the interrupted run's cases are still there, untouched
+    part = om.CaseReader(str(out / 'cases.part1.sql')).list_cases('driver', out_stream=None)
+    assert part == killed
+
+    full = tmp_path / 'full'
+    assert (
+        main(
+            [
+                'run',
+                'cases/a2_full.toml',
+                '--out',
+                str(full),
+                '--quiet',
+                '--n2-dir',
+                str(tmp_path / 'n2'),
+            ]
+        )
+        == 0
+    )
+    ref = json.loads((full / 'summary.json').read_text())
+    assert resumed['performance']['range_m'] == pytest.approx(
+        ref['performance']['range_m'], rel=1e-6
+    )
+    for k, v in ref['design'].items():
+        assert resumed['design'][k] == pytest.approx(v, rel=1e-4, abs=1e-6)
+
+
+def test_resume_without_a_recorder_is_refused(tmp_path, capsys):
+    assert (
+        main(
+            [
+                'run',
+                'cases/a1_reduced.toml',
+                '--out',
+                str(tmp_path / 'none'),
+                '--resume',
+                '--quiet',
+                '--n2-dir',
+                str(tmp_path / 'n2'),
+            ]
+        )
+        == 2
+    )
+    assert 'no recorder file' in capsys.readouterr().err
