@@ -90,6 +90,13 @@ def _run(args):
 
     case = load_case(args.case)
     out = args.out or os.path.join('out', case.name)
+    if case.sweep is not None:
+        from scmdao.problem.study import run_sweep
+
+        rows = run_sweep(case, out, quiet=args.quiet, n2_dir=args.n2_dir)
+        print((Path(out) / 'sweep.md').read_text())
+        print(f'wrote {out}/sweep.json, {out}/sweep.md and one directory per T_max')
+        return 0 if any(r['success'] for r in rows) else 1
     try:
         s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir, resume=args.resume)
     except ValueError as err:

@@ -23,6 +23,7 @@ _TOP_KEYS = {
     'design_variables',
     'constraints',
     'driver',
+    'sweep',
 }
 _CONSTRAINT_KEYS = {
     'configurational',
@@ -32,7 +33,16 @@ _CONSTRAINT_KEYS = {
     'turn',
     'maneuver',
 }
-_DRIVER_KEYS = {'name', 'maxiter', 'tol', 'radius', 'max_samples', 'seed', 'radius_from_switches'}
+_DRIVER_KEYS = {
+    'name',
+    'maxiter',
+    'tol',
+    'objective_ref',
+    'radius',
+    'max_samples',
+    'seed',
+    'radius_from_switches',
+}
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
 
@@ -99,6 +109,8 @@ class Case:
         'cone_length_ratio' / 'aft_length_ratio' -> (lower, upper) relative to L_veh.
     turn_load_factor : float or None
         Load factor of the turning-trim constraint, or None when off.
+    sweep : list or None
+        Maximum maneuver times (s) of a sweep: the study is run once for each, in order.
     maneuver : dict or None
         Maneuver constraint settings (``max_time`` s, ``heading_change_deg``), or None.
     driver : dict
@@ -118,6 +130,7 @@ class Case:
     ratio_bounds: dict = field(default_factory=dict)
     turn_load_factor: float = None
     maneuver: dict = None
+    sweep: list = None
     driver: dict = field(
         default_factory=lambda: {
             'name': 'SLSQP',
@@ -244,6 +257,17 @@ def case_from_dict(data, name='case', source=None):
                 raise CaseError(f'constraints.maneuver.intervals = {n!r} must be an integer >= 4')
             maneuver['intervals'] = n
 
+    sweep = None
+    if 'sweep' in data:
+        sw = _table('sweep', data['sweep'])
+        _unknown('[sweep]', sw, {'max_time'})
+        times = sw.get('max_time')
+        if not isinstance(times, list) or not times:
+            raise CaseError('sweep.max_time must be a non-empty list of times in s')
+        sweep = [_num(f'sweep.max_time[{k}]', t, positive=True) for k, t in enumerate(times)]
+        if maneuver is None:
+            raise CaseError('[sweep] needs [constraints.maneuver] (the sweep varies its max_time)')
+
     drv_t = _table('driver', data.get('driver', {}))
     _unknown('[driver]', drv_t, _DRIVER_KEYS)
     dname = drv_t.get('name', 'SLSQP')
@@ -296,6 +320,7 @@ def case_from_dict(data, name='case', source=None):
         ratio_bounds=ratios,
         turn_load_factor=turn,
         maneuver=maneuver,
+        sweep=sweep,
         driver=drv,
         source=source,
     )

@@ -395,3 +395,78 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
 
         print(f'scmdao: warning: could not write the plots in {out}: {err!r}', file=sys.stderr)
     return summary
+
+
+def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS):
+    """
+    Run a case once per maximum maneuver time of its ``[sweep]``, tightest last.
+
+    Each point starts from the previous point's optimum (a continuation in T_max); a point whose
+    run fails or ends infeasible is reported as infeasible, with no optimum. Writes
+    ``out_dir/tmax_<T>/`` for each point and ``out_dir/sweep.json`` and ``sweep.md``.
+
+    Parameters
+    ----------
+    case : Case
+        A case with ``sweep`` and a maneuver constraint.
+    out_dir : str or Path
+        Output directory.
+    quiet : bool
+        No progress lines.
+    n2_dir : str, Path or None
+        Directory of the N2 diagram.
+    opts : ModelOptions
+        Model options.
+
+    Returns
+    -------
+    list of dict
+        One row per T_max: ``max_time_s``, ``success``, ``range_m``, ``maneuver_time_s``,
+        ``design``, ``out``.
+    """
+    import copy
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows, start = [], dict(case.design)
+    for k, tmax in enumerate(case.sweep):
+        point = copy.deepcopy(case)
+        point.sweep = None
+        point.maneuver['max_time'] = tmax
+        point.design = dict(start)
+        point.name = f'{case.name}_tmax_{tmax:g}'
+        sub = out / f'tmax_{tmax:g}'
+        s = run_study(point, sub, quiet=quiet, n2_dir=n2_dir if k == 0 else None, opts=opts)
+        ok = bool(s['success'])
+        rows.append(
+            {
+                'max_time_s': tmax,
+                'success': ok,
+                'status': 'optimum'
+                if ok
+                else 'infeasible: no design found that meets every '
+                'constraint (see its summary.json)',
+                'range_m': s['performance']['range_m'] if ok else None,
+                'maneuver_time_s': s['performance']['maneuver_time_s'] if ok else None,
+                'design': s['design'] if ok else None,
+                'out': str(sub),
+            }
+        )
+        if ok:
+            start.update(s['design'])
+    (out / 'sweep.json').write_text(json.dumps(rows, indent=2))
+    lines = [
+        f'# {case.name}: optimal range against the maneuver time limit',
+        '',
+        '| T_max (s) | result | range D (m) | T_mocp (s) | d_c (m) | V (m/s) |',
+        '|---:|---|---:|---:|---:|---:|',
+    ]
+    for r in rows:
+        d = r['design'] or {}
+        lines.append(
+            f'| {r["max_time_s"]:g} | {"optimum" if r["success"] else "**infeasible**"} | '
+            f'{_fmt(r["range_m"], ".1f")} | {_fmt(r["maneuver_time_s"], ".3f")} | '
+            f'{_fmt(d.get("cavitator_diameter"), ".4f")} | {_fmt(d.get("speed"), ".2f")} |'
+        )
+    (out / 'sweep.md').write_text('\n'.join(lines) + '\n')
+    return rows

@@ -1,0 +1,37 @@
+"""A T_max sweep: range does not grow as T_max tightens; an impossible T_max is infeasible."""
+
+import json
+
+from scmdao.problem.case import case_from_dict
+from scmdao.problem.study import run_sweep
+
+
+def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path):
+    case = case_from_dict(
+        {
+            'name': 'sweep_test',
+            'design_variables': {
+                'cavitator_diameter': {'lower': 0.02, 'upper': 0.10},
+                'speed': {'lower': 76.0, 'upper': 200.0},
+            },
+            'constraints': {
+                'turn': {'load_factor': 1.1},
+                'maneuver': {'max_time': 6.0, 'intervals': 16},
+            },
+            'sweep': {'max_time': [6.0, 5.5, 1.0]},
+            'driver': {'maxiter': 40, 'tol': 1e-10},
+        }
+    )
+    rows = run_sweep(case, tmp_path / 'sweep', quiet=True, n2_dir=None)
+    assert [r['max_time_s'] for r in rows] == [6.0, 5.5, 1.0]
+    assert rows[0]['success'] and rows[1]['success']
+    # the tighter limit cannot give more range; each optimum meets its limit
+    assert rows[1]['range_m'] <= rows[0]['range_m'] * (1 + 1e-6)
+    for r in rows[:2]:
+        assert r['maneuver_time_s'] <= r['max_time_s'] + 1e-3
+    # a 40 deg turn in 1 s: no design of the set can do it, and it is not reported as an optimum
+    assert not rows[2]['success'] and rows[2]['range_m'] is None
+    assert rows[2]['status'].startswith('infeasible')
+    table = (tmp_path / 'sweep' / 'sweep.md').read_text()
+    assert '**infeasible**' in table
+    assert json.loads((tmp_path / 'sweep' / 'sweep.json').read_text()) == rows
