@@ -87,7 +87,11 @@ def _trim_start(case, load_factor):
     return initial_guess(speed, omega=turn_rate(speed, load_factor, env.gravity))
 
 
-def _set_trim(prob, group, z):
+def _set_trim(prob, group, z, limits):
+    # IPOPT may end a hair outside a bound (its bound relaxation): start inside the driver's
+    z = np.array(z, dtype=float)
+    lo, hi = limits.bounds()
+    z[9:15] = np.clip(z[9:15], lo, hi)
     prob.set_val(f'{group}.attitude', z[0:3])
     prob.set_val(f'{group}.body_velocity', z[3:6])
     prob.set_val(f'{group}.body_rates', z[6:9])
@@ -249,7 +253,7 @@ def build_problem(
             ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
     prob.setup()
     for group, n in conditions:
-        _set_trim(prob, group, _trim_start(case, n))
+        _set_trim(prob, group, _trim_start(case, n), limits)
     # final setup now, so that driver variables, constraints and N2 are available at once
     prob.final_setup()
     return prob
