@@ -152,3 +152,65 @@ def test_radius_from_switches(tmp_path):
     p = build(d, tmp_path / 'rr.sql')
     p.run_driver()
     assert d.radius_used is not None and 0.0 < d.radius_used <= 1.0
+
+
+class IslandsWithState(om.ExplicitComponent):
+    """The islands problem with a 'state' s that must satisfy s = x^2 (like a trim unknown)."""
+
+    def setup(self):
+        self.add_input('x', 3.6)
+        self.add_input('s', 3.6**2)
+        self.add_output('f')
+        self.add_output('g')
+        self.add_output('c')
+        self.declare_partials('*', '*')
+
+    def compute(self, i, o):
+        o['f'] = (i['x'] - 2.2) ** 2
+        o['g'] = np.cos(2 * np.pi * i['x'])
+        o['c'] = i['s'] - i['x'] ** 2
+
+    def compute_partials(self, i, J):
+        J['f', 'x'] = 2 * (i['x'] - 2.2)
+        J['f', 's'] = 0.0
+        J['g', 'x'] = -2 * np.pi * np.sin(2 * np.pi * i['x'])
+        J['g', 's'] = 0.0
+        J['c', 'x'] = -2 * i['x']
+        J['c', 's'] = 1.0
+
+
+def build_state(driver, path):
+    p = om.Problem(reports=False)
+    p.model.add_subsystem('c', IslandsWithState(), promotes=['*'])
+    p.model.add_design_var('x', lower=0.0, upper=4.0)
+    p.model.add_design_var('s', lower=0.0, upper=16.0)
+    p.model.add_objective('f')
+    p.model.add_constraint('g', lower=0.8)
+    p.model.add_constraint('c', equals=0.0)
+    p.driver = driver
+    p.driver.add_recorder(om.SqliteRecorder(str(path)))
+    p.setup()
+    return p
+
+
+def test_search_variables_and_sample_hook_keep_the_state_consistent(tmp_path):
+    # sampling the state too can never meet the equality: the search fails
+    d = rr(max_samples=20)
+    p = build_state(d, tmp_path / 'all.sql')
+    assert not p.run_driver().success
+    assert d.stage_summary['search']['feasible'] is False
+
+    def solve_state(prob):
+        prob.set_val('s', prob.get_val('x') ** 2)
+
+    d = rr(max_samples=20, search_variables=['x'], sample_hook=solve_state)
+    p = build_state(d, tmp_path / 'hook.sql')
+    assert p.run_driver().success
+    assert p.get_val('x')[0] == pytest.approx(BEST_X, abs=1e-6)
+    assert p.get_val('s')[0] == pytest.approx(BEST_X**2, abs=1e-6)
+
+
+def test_unknown_search_variable_is_refused(tmp_path):
+    p = build_state(rr(search_variables=['nope']), tmp_path / 'x.sql')
+    with pytest.raises(RuntimeError, match='nope'):
+        p.run_driver()

@@ -85,6 +85,8 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._metadata = {'success': 1, 'msg': ''}
         self._stage = None
         self._switches = None
+        self._best_first = None
+        self._last_good = None
 
     def _declare_options(self):
         super()._declare_options()
@@ -111,6 +113,21 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             desc='names of the constraints left out of the first stage',
         )
         self.options.declare(
+            'search_variables',
+            types=list,
+            default=[],
+            desc='design variables sampled in the search and restricted to the ball in the '
+            'last stage (default: all); the others keep their values or are set by sample_hook',
+        )
+        self.options.declare(
+            'sample_hook',
+            default=None,
+            allow_none=True,
+            recordable=False,
+            desc='callable(problem) run after a sample is set and before it is evaluated, '
+            'e.g. to re-solve state variables (trims) for the sampled design',
+        )
+        self.options.declare(
             'radius_from_switches',
             types=bool,
             default=False,
@@ -133,9 +150,19 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _on_evaluation(self, failure):
         self._count(failure)
-        if not failure and self._stage == 'unconstrained' and self._switches is not None:
-            feas = self._violation(self._operational()) <= self.options['feasibility_tol']
-            self._switches.append(feas)
+        if failure or self._stage != 'unconstrained':
+            return
+        tol = self.options['feasibility_tol']
+        if self._switches is not None:
+            self._switches.append(self._violation(self._operational()) <= tol)
+        # the best point of the first stage that meets the non-operational constraints: where
+        # the search starts if that stage ends on a failed analysis
+        others = [n for n in self._all_cons if n not in set(self._operational())]
+        if self._violation(others) <= tol:
+            f = self._objective()
+            if self._best_first is None or f < self._best_first[0]:
+                self._best_first = (f, self._normalized())
+        self._last_good = self._normalized()
 
     def _count(self, failure):
         if self._stage is not None:
@@ -186,6 +213,20 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         for name, meta in self._designvars.items():
             self._set_design_var(name, x[i : i + meta['size']])
             i += meta['size']
+
+    def _search_mask(self):
+        """Entries of the flattened design vector that the search samples."""
+        names = self.options['search_variables']
+        unknown = [n for n in names if n not in self._designvars]
+        if unknown:
+            raise RuntimeError(
+                f'{self.msginfo}: search_variables {unknown} are not design '
+                f'variables; design variables: {list(self._designvars)}'
+            )
+        mask = []
+        for name, meta in self._designvars.items():
+            mask += [not names or name in names] * meta['size']
+        return np.array(mask, dtype=bool)
 
     def _operational(self):
         return [n for n in self.options['operational_constraints'] if n in self._all_cons]
@@ -291,7 +332,14 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         others = [n for n in self._all_cons if n not in operational]
         x0 = self._normalized()
 
-        self._local('unconstrained', others)
+        self._best_first, self._last_good = None, None
+        if not self._local('unconstrained', others) and self.stage_summary['unconstrained'].get(
+            'error'
+        ):
+            # SLSQP stopped on a failed analysis: go on from the best point it had reached
+            best = self._best_first[1] if self._best_first else self._last_good
+            if best is not None:
+                self._set_normalized(best)
         x1 = self._normalized()
         path_length = float(np.linalg.norm(x1 - x0))
         self._stage = 'check'
@@ -305,11 +353,18 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
         self._stage = 'search'
         rng = np.random.default_rng(self.options['seed'])
+        mask = self._search_mask()
+        hook = self.options['sample_hook']
         xf = None
         for _ in range(self.options['max_samples']):
-            d = rng.normal(size=x1.size)
-            d *= r * rng.random() ** (1.0 / x1.size) / np.linalg.norm(d)
+            d = np.zeros(x1.size)
+            step = rng.normal(size=int(mask.sum()))
+            d[mask] = step * r * rng.random() ** (1.0 / mask.sum()) / np.linalg.norm(step)
             xs = np.clip(x1 + d, 0.0, 1.0)
+            if hook is not None:
+                self._set_normalized(xs)
+                hook(self._problem())
+                xs = self._normalized()
             if self._evaluate(xs) and self._violation() <= tol:
                 xf = xs
                 break
@@ -319,7 +374,10 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             self._set_normalized(x1)
             return True
         self._note('search', xf)
-        box = (np.clip(xf - r, 0.0, 1.0), np.clip(xf + r, 0.0, 1.0))
+        box = (
+            np.where(mask, np.clip(xf - r, 0.0, 1.0), 0.0),
+            np.where(mask, np.clip(xf + r, 0.0, 1.0), 1.0),
+        )
         self._set_normalized(xf)
         done = self._local('restricted', list(self._all_cons), box=box)
         x2 = self._normalized()

@@ -87,6 +87,30 @@ def _trim_start(case, load_factor):
     return initial_guess(speed, omega=turn_rate(speed, load_factor, env.gravity))
 
 
+def _retrim_hook(case, conditions, limits):
+    """A RandomRestart sample hook: the standalone trims of the sampled design as its trims."""
+
+    def hook(prob):
+        design = dict(case.design)
+        design.update({n: float(prob.get_val(n)[0]) for n in case.bounds})
+        for group, n in conditions:
+            for constrained in (True, False):
+                try:
+                    z = trim(
+                        design,
+                        load_factor=n,
+                        env=case.environment,
+                        limits=limits,
+                        constrained=constrained,
+                    ).vector
+                except (TrimError, ValueError):
+                    continue
+                _set_trim(prob, group, z, limits)
+                break
+
+    return hook
+
+
 def _set_trim(prob, group, z, limits):
     # IPOPT may end a hair outside a bound (its bound relaxation): start inside the driver's
     z = np.array(z, dtype=float)
@@ -241,6 +265,8 @@ def build_problem(
                 seed=drv['seed'],
                 radius_from_switches=drv['radius_from_switches'],
                 operational_constraints=operational,
+                search_variables=list(case.bounds),
+                sample_hook=_retrim_hook(case, conditions, limits),
             )
         else:
             prob.driver = RecordingScipyOptimizeDriver(
