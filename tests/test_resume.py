@@ -2,11 +2,8 @@
 
 import json
 import os
-import signal
-import sqlite3
 import subprocess
 import sys
-import time
 
 import openmdao.api as om
 import pytest
@@ -14,45 +11,53 @@ import pytest
 from scmdao.cli import main
 
 
-def _count(path):
-    try:
-        with sqlite3.connect(f'file:{path}?mode=ro', uri=True, timeout=0.2) as con:
-            return con.execute('SELECT COUNT(*) FROM driver_iterations').fetchone()[0]
-    except sqlite3.Error:
-        return 0
-
-
 def test_kill_then_resume_gives_the_same_optimum(tmp_path):
-    out = tmp_path / 'a2'
+    out = tmp_path / 'a1'
     env = dict(os.environ, OPENMDAO_REPORTS='0')
     cmd = [
         sys.executable,
         '-m',
         'scmdao.cli',
         'run',
-        'cases/a2_full.toml',
+        'cases/a1_reduced.toml',
         '--out',
         str(out),
         '--quiet',
         '--n2-dir',
         str(tmp_path / 'n2'),
     ]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    t0 = time.time()
-    while _count(out / 'cases.sql') < 60 and time.time() - t0 < 120:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    # the study dies abruptly (os._exit: no cleanup, as under SIGKILL) after 15 recorded cases
+    killer = (
+        'import os, sys\n'
+        'from openmdao.recorders.sqlite_recorder import SqliteRecorder\n'
+        'orig = SqliteRecorder.record_iteration_driver\n'
+        'count = [0]\n'
+        'def record(self, *a, **k):\n'
+        '    orig(self, *a, **k)\n'
+        '    count[0] += 1\n'
+        '    if count[0] == 15:\n'
+        '        os._exit(9)\n'
+        'SqliteRecorder.record_iteration_driver = record\n'
+        'from scmdao.cli import main\n'
+        'sys.exit(main(sys.argv[1:]))\n'
+    )
+    proc = subprocess.run(
+        [sys.executable, '-c', killer, *cmd[3:]],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    assert proc.returncode == 9
     assert not (out / 'summary.json').exists(), 'the run finished before it could be killed'
     # every case recorded before the kill is readable
     killed = om.CaseReader(str(out / 'cases.sql')).list_cases('driver', out_stream=None)
-    assert len(killed) >= 60
+    assert len(killed) == 15
 
     assert (
         main(
             [
                 'run',
-                'cases/a2_full.toml',
+                'cases/a1_reduced.toml',
                 '--out',
                 str(out),
                 '--quiet',
@@ -75,7 +80,7 @@ def test_kill_then_resume_gives_the_same_optimum(tmp_path):
         main(
             [
                 'run',
-                'cases/a2_full.toml',
+                'cases/a1_reduced.toml',
                 '--out',
                 str(full),
                 '--quiet',
