@@ -333,9 +333,9 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         x0 = self._normalized()
 
         self._best_first, self._last_good = None, None
-        if not self._local('unconstrained', others) and self.stage_summary['unconstrained'].get(
-            'error'
-        ):
+        first_ok = self._local('unconstrained', others)
+        stopped = not first_ok and bool(self.stage_summary['unconstrained'].get('error'))
+        if stopped:
             # SLSQP stopped on a failed analysis: go on from the best point it had reached
             best = self._best_first[1] if self._best_first else self._last_good
             if best is not None:
@@ -348,8 +348,12 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         r = self.radius_used = self._radius(path_length)
         if ok and self._violation() <= tol:
             self.stage_summary['check']['feasible'] = True
-            self._stage = None
-            return False
+            if not stopped:
+                self._stage = None
+                return False
+            # the first stage did not reach its optimum, so a feasible point here is only a
+            # start: optimize with every constraint from it (the search is not needed)
+            return self._restricted(x1, r, tol)
 
         self._stage = 'search'
         rng = np.random.default_rng(self.options['seed'])
@@ -374,6 +378,12 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             self._set_normalized(x1)
             return True
         self._note('search', xf)
+        return self._restricted(xf, r, tol, mask)
+
+    def _restricted(self, xf, r, tol, mask=None):
+        """Stage 4: optimize with every constraint in the ball of radius r around xf."""
+        if mask is None:
+            mask = self._search_mask()
         box = (
             np.where(mask, np.clip(xf - r, 0.0, 1.0), 0.0),
             np.where(mask, np.clip(xf + r, 0.0, 1.0), 1.0),
