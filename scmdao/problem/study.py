@@ -401,8 +401,10 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     """
     Run a case once per maximum maneuver time of its ``[sweep]``, tightest last.
 
-    Each point starts from the previous point's optimum (a continuation in T_max); a point whose
-    run fails or ends infeasible is reported as infeasible, with no optimum. Writes
+    The points run from the tightest limit to the loosest, each from the previous optimum (a
+    continuation in T_max: a design that meets a tighter limit is a feasible start for a looser
+    one). For each T_max the best feasible design of the whole sweep is reported, with the run
+    that found it; a T_max that no run could meet is reported as infeasible, with no optimum. Writes
     ``out_dir/tmax_<T>/`` for each point and ``out_dir/sweep.json`` and ``sweep.md``.
 
     Parameters
@@ -429,7 +431,8 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows, start = [], dict(case.design)
-    for k, tmax in enumerate(case.sweep):
+    # tightest limit first: each optimum is then a feasible start for the next, looser, limit
+    for k, tmax in enumerate(sorted(case.sweep)):
         point = copy.deepcopy(case)
         point.sweep = None
         point.maneuver['max_time'] = tmax
@@ -454,6 +457,29 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         )
         if ok:
             start.update(s['design'])
+    # A design that meets a tighter limit meets every looser one: report for each T_max the best
+    # feasible design of the sweep, and say which run found it (the local optimizer may not).
+    for r in rows:
+        better = [
+            q
+            for q in rows
+            if q['success']
+            and q['maneuver_time_s'] <= r['max_time_s'] + 1e-6
+            and (not r['success'] or q['range_m'] > r['range_m'])
+        ]
+        if better:
+            b = max(better, key=lambda q: q['range_m'])
+            r.update(
+                {
+                    'success': True,
+                    'status': f'optimum (best design of the run at T_max = {b["max_time_s"]:g} s)',
+                    'range_m': b['range_m'],
+                    'maneuver_time_s': b['maneuver_time_s'],
+                    'design': b['design'],
+                }
+            )
+    order = {t: i for i, t in enumerate(case.sweep)}
+    rows.sort(key=lambda q: order[q['max_time_s']])
     (out / 'sweep.json').write_text(json.dumps(rows, indent=2))
     lines = [
         f'# {case.name}: optimal range against the maneuver time limit',
@@ -464,7 +490,7 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     for r in rows:
         d = r['design'] or {}
         lines.append(
-            f'| {r["max_time_s"]:g} | {"optimum" if r["success"] else "**infeasible**"} | '
+            f'| {r["max_time_s"]:g} | {r["status"] if r["success"] else "**infeasible**"} | '
             f'{_fmt(r["range_m"], ".1f")} | {_fmt(r["maneuver_time_s"], ".3f")} | '
             f'{_fmt(d.get("cavitator_diameter"), ".4f")} | {_fmt(d.get("speed"), ".2f")} |'
         )
