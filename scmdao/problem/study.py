@@ -416,7 +416,7 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     quiet : bool
         No progress lines.
     n2_dir : str, Path or None
-        Directory of the N2 diagram.
+        Directory of the sweep's N2 diagram ``<case>.html`` (one model serves every point).
     opts : ModelOptions
         Model options.
 
@@ -430,6 +430,15 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    if n2_dir is not None:
+        prob = build_problem(case, model_options=opts, driver=False)
+        Path(n2_dir).mkdir(parents=True, exist_ok=True)
+        om.n2(
+            prob,
+            outfile=str(Path(n2_dir) / f'{case.name}.html'),
+            show_browser=False,
+            title=f'scmdao: {case.name}',
+        )
     rows, start = [], dict(case.design)
     # tightest limit first: each optimum is then a feasible start for the next, looser, limit
     for k, tmax in enumerate(sorted(case.sweep)):
@@ -439,7 +448,7 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         point.design = dict(start)
         point.name = f'{case.name}_tmax_{tmax:g}'
         sub = out / f'tmax_{tmax:g}'
-        s = run_study(point, sub, quiet=quiet, n2_dir=n2_dir if k == 0 else None, opts=opts)
+        s = run_study(point, sub, quiet=quiet, n2_dir=None, opts=opts)
         ok = bool(s['success'])
         rows.append(
             {
