@@ -204,19 +204,12 @@ def _plot(args):
 
 
 def _n2(args):
-    import openmdao.api as om
-
     from scmdao.api import build_problem, load_case
+    from scmdao.problem.study import write_n2
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     for path in args.cases:
         case = load_case(path)
-        prob = build_problem(case)
-        prob.final_setup()
-        target = out / f'{case.name}.html'
-        om.n2(prob, outfile=str(target), show_browser=False, title=f'scmdao: {case.name}')
-        print(f'wrote {target}')
+        print(f'wrote {write_n2(build_problem(case), args.out, case.name)}')
     return 0
 
 

@@ -25,7 +25,9 @@ class CasadiExplicitComponent(om.ExplicitComponent):
     _ca_jac : casadi.Function or None
         Sparse Jacobian of the stacked outputs with respect to the stacked inputs.
     _ca_blocks : dict
-        (output, input) -> (indices into the Jacobian nonzeros, rows, cols).
+        (output, input) -> indices into the Jacobian nonzeros.
+    _ca_in_sizes, _ca_out_sizes : list
+        (name, flat size) of the inputs and outputs, in stacking order.
     """
 
     def __init__(self, **kwargs):
@@ -33,6 +35,8 @@ class CasadiExplicitComponent(om.ExplicitComponent):
         self._ca_fun = None
         self._ca_jac = None
         self._ca_blocks = {}
+        self._ca_in_sizes = []
+        self._ca_out_sizes = []
 
     def casadi_outputs(self, inputs):
         """
@@ -88,13 +92,14 @@ class CasadiExplicitComponent(om.ExplicitComponent):
                     self._ca_blocks[oname, iname] = idx
             out_start += osize
         self._ca_out_sizes = outs
+        self._ca_in_sizes = ins
 
     def _stack(self, inputs):
         x = np.concatenate(
-            [np.asarray(inputs[n], dtype=float).ravel() for n, _ in self._io_meta('input')]
+            [np.asarray(inputs[n], dtype=float).ravel() for n, _ in self._ca_in_sizes]
         )
         if not np.all(np.isfinite(x)):
-            bad = [n for n, _ in self._io_meta('input') if not np.all(np.isfinite(inputs[n]))]
+            bad = [n for n, _ in self._ca_in_sizes if not np.all(np.isfinite(inputs[n]))]
             raise om.AnalysisError(f'{self.msginfo}: non-finite input(s) {bad}')
         return x
 
@@ -113,7 +118,7 @@ class CasadiExplicitComponent(om.ExplicitComponent):
         if not np.all(np.isfinite(y)):
             raise om.AnalysisError(
                 f'{self.msginfo}: non-finite outputs for inputs '
-                f'{ {n: inputs[n].tolist() for n, _ in self._io_meta("input")} }'
+                f'{ {n: inputs[n].tolist() for n, _ in self._ca_in_sizes} }'
             )
         start = 0
         for name, size in self._ca_out_sizes:

@@ -24,3 +24,14 @@ def declare_model_options(options):
         desc='modelling options (smoothing, fin wedge angle)',
         recordable=False,
     )
+
+
+def declare_load_factor(options):
+    """Declare the ``load_factor`` option: n of a level turn, 1 for straight level flight."""
+    options.declare(
+        'load_factor',
+        types=(int, float),
+        default=1.0,
+        lower=1.0,
+        desc='load factor n of the level turn; 1 for straight level flight',
+    )

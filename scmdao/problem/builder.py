@@ -12,7 +12,11 @@ import numpy as np
 import openmdao.api as om
 
 from scmdao.cavity.cavity_comp import Cavity
-from scmdao.core.options import declare_environment, declare_model_options
+from scmdao.core.options import (
+    declare_environment,
+    declare_load_factor,
+    declare_model_options,
+)
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
@@ -48,13 +52,7 @@ class TrimGroup(om.Group):
 
     def initialize(self):
         """Declare options."""
-        self.options.declare(
-            'load_factor',
-            types=(int, float),
-            default=1.0,
-            lower=1.0,
-            desc='load factor n (1 for straight level flight)',
-        )
+        declare_load_factor(self.options)
         declare_environment(self.options)
         declare_model_options(self.options)
 

@@ -288,6 +288,30 @@ def write_report(summary, path):
     Path(path).write_text('\n'.join(lines))
 
 
+def write_n2(prob, n2_dir, name):
+    """
+    Write the N2 diagram of a set-up problem to ``n2_dir/<name>.html``.
+
+    Parameters
+    ----------
+    prob : om.Problem
+        The problem (after ``final_setup``).
+    n2_dir : str or Path
+        Output directory (created).
+    name : str
+        File stem and title.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    target = Path(n2_dir) / f'{name}.html'
+    target.parent.mkdir(parents=True, exist_ok=True)
+    om.n2(prob, outfile=str(target), show_browser=False, title=f'scmdao: {name}')
+    return target
+
+
 def _last_recorded_design(path):
     """The design variables of the last successful driver case in a recorder file."""
     cr = om.CaseReader(str(path))
@@ -343,9 +367,6 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if resume:
-        # read the interrupted run before anything is written, so a bad request changes nothing
-        _last_recorded_design(out / 'cases.sql') if (out / 'cases.sql').is_file() else None
     prob = build_problem(case, model_options=opts, driver=True, recorder=None)
     resumed = _resume_into(prob, out) if resume else None
     prob.driver.add_recorder(om.SqliteRecorder(str(out / 'cases.sql')))
@@ -356,13 +377,7 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         prob.driver.add_recorder(ProgressRecorder(label=f'[{case.name}] '))
     prob.final_setup()
     if n2_dir is not None:
-        Path(n2_dir).mkdir(parents=True, exist_ok=True)
-        om.n2(
-            prob,
-            outfile=str(Path(n2_dir) / f'{case.name}.html'),
-            show_browser=False,
-            title=f'scmdao: {case.name}',
-        )
+        write_n2(prob, n2_dir, case.name)
     t0 = time.perf_counter()
     error = None
     try:
@@ -431,14 +446,7 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if n2_dir is not None:
-        prob = build_problem(case, model_options=opts, driver=False)
-        Path(n2_dir).mkdir(parents=True, exist_ok=True)
-        om.n2(
-            prob,
-            outfile=str(Path(n2_dir) / f'{case.name}.html'),
-            show_browser=False,
-            title=f'scmdao: {case.name}',
-        )
+        write_n2(build_problem(case, model_options=opts, driver=False), n2_dir, case.name)
     rows, start = [], dict(case.design)
     # tightest limit first: each optimum is then a feasible start for the next, looser, limit
     for k, tmax in enumerate(sorted(case.sweep)):

@@ -4,7 +4,11 @@ import casadi as ca
 import numpy as np
 
 from scmdao.core.casadi_component import CasadiExplicitComponent
-from scmdao.core.options import declare_environment, declare_model_options
+from scmdao.core.options import (
+    declare_environment,
+    declare_load_factor,
+    declare_model_options,
+)
 from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.trim.residuals import trim_residuals, turn_rate
@@ -43,13 +47,7 @@ class Trim(CasadiExplicitComponent):
 
     def initialize(self):
         """Declare options."""
-        self.options.declare(
-            'load_factor',
-            types=(int, float),
-            default=1.0,
-            lower=1.0,
-            desc='load factor n of the level turn; 1 for straight flight',
-        )
+        declare_load_factor(self.options)
         declare_environment(self.options)
         declare_model_options(self.options)
 
