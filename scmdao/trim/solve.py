@@ -205,6 +205,7 @@ def trim(
     guess=None,
     constrained=True,
     raise_on_failure=True,
+    fallback=True,
 ):
     """
     Find the lowest-thrust trim of a design in level flight or in a level turn.
@@ -232,6 +233,10 @@ def trim(
     raise_on_failure : bool
         Raise `TrimError` when no feasible trim is found (default); otherwise return the
         result with ``success=False``.
+    fallback : bool
+        If the solve from the start point fails, try again along two deterministic paths
+        (default): for a constrained trim, from the unconstrained one; for a turn, by
+        continuation in the load factor from level flight (n = 1 to n in four steps).
 
     Returns
     -------
@@ -263,6 +268,10 @@ def trim(
     )
     resnorm = float(np.linalg.norm(res))
     ok = bool(stats['success']) and (feasible or not constrained) and resnorm < 1e-6
+    if not ok and fallback:
+        again = _fallback(d, speed, load_factor, env, opts, limits, z0, constrained)
+        if again is not None:
+            return again
     result = TrimResult(
         success=ok,
         status=stats['return_status'],
@@ -284,3 +293,42 @@ def trim(
             f'design {dict(d.as_dict())}'
         )
     return result
+
+
+def _fallback(d, speed, load_factor, env, opts, limits, z0, constrained):
+    """The second tries of `trim`: a successful `TrimResult`, or None."""
+
+    def attempt(guess, n, con):
+        return trim(
+            d,
+            speed,
+            n,
+            env,
+            opts,
+            limits,
+            guess=guess,
+            constrained=con,
+            raise_on_failure=False,
+            fallback=False,
+        )
+
+    starts = []
+    if load_factor > 1.0:
+        z = None
+        for n in np.linspace(1.0, load_factor, 5)[:-1]:
+            r = attempt(z, float(n), False)
+            if not r.success:
+                break
+            z = r.vector
+        else:
+            starts.append(z)
+    for start in [z0, *starts]:
+        if constrained:
+            r = attempt(start, load_factor, False)
+            if not r.success:
+                continue
+            start = r.vector
+        r = attempt(start, load_factor, constrained)
+        if r.success:
+            return r
+    return None
