@@ -43,8 +43,14 @@ from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import maneuver, maneuver_nlp
 from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP, ManeuverResult
+from scmdao.maps.driver import MapDriver
+from scmdao.maps.margin_comp import ManeuverMargin
+from scmdao.maps.model import MapError, build_map_problem, map_grid
+from scmdao.maps.plots import write_map_plots
+from scmdao.maps.reader import read_map
+from scmdao.maps.run import run_map
+from scmdao.maps.trim_solve_comp import TrimSolve
 from scmdao.performance.breguet import BREGUET_A0, BreguetRange, breguet_range
-from scmdao.performance.maps import level_flight_map, plot_level_flight_map
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import Case, CaseError, case_from_dict, load_case
 from scmdao.problem.progress import ProgressRecorder
@@ -113,8 +119,17 @@ __all__ = [
     'STATES',
     'STATE_INDEX',
     'STATE_NAMES',
+    'ManeuverMargin',
+    'MapDriver',
+    'MapError',
     'Trim',
     'TrimError',
+    'TrimSolve',
+    'build_map_problem',
+    'map_grid',
+    'read_map',
+    'run_map',
+    'write_map_plots',
     'TrimResult',
     'Vehicle',
     'breguet_range',
@@ -127,7 +142,6 @@ __all__ = [
     'explicit',
     'half_length',
     'implicit',
-    'level_flight_map',
     'load_case',
     'loads',
     'make_design',
@@ -135,7 +149,6 @@ __all__ = [
     'max_radius',
     'nominal_design',
     'performance',
-    'plot_level_flight_map',
     'run_study',
     'section_radius',
     'section_radius_rate',

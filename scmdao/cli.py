@@ -104,6 +104,8 @@ def _run(args):
             raise
         print(f'scmdao: cannot resume: {err}', file=sys.stderr)
         return 2
+    if s is None:  # an MPI rank other than 0: rank 0 reports
+        return 0
     report = Path(out) / 'report.md'
     text = report.read_text()
     start = text.find('## Performance')
@@ -120,40 +122,74 @@ def _run(args):
     return 0 if s['success'] else 1
 
 
+def _floats(text, option):
+    try:
+        vals = [float(v) for v in text.split(',') if v.strip()]
+    except ValueError:
+        raise SystemExit(
+            f'{option} {text!r} must be comma-separated numbers, e.g. 5.5,4.5'
+        ) from None
+    return vals
+
+
 def _map(args):
-    from scmdao.api import level_flight_map, load_case, plot_level_flight_map
+    from scmdao.api import load_case
+    from scmdao.maps.model import MapError
+    from scmdao.maps.run import run_map
 
     case = load_case(args.case)
     try:
         nx, ny = (int(v) for v in args.grid.lower().split('x'))
     except ValueError:
-        raise SystemExit(f'--grid {args.grid!r} must be NxM, e.g. 21x21') from None
-    if nx < 2 or ny < 2:
-        raise SystemExit(f'--grid {args.grid!r}: both sizes must be >= 2')
-    xn, yn = args.x, args.y
-    bounds = dict(case.bounds)
-    for n in (xn, yn):
-        if n not in bounds:
-            raise SystemExit(
-                f'map variable {n!r} is not a design variable of {case.name}; '
-                f'free variables: {sorted(bounds)}'
-            )
-    xs = np.linspace(*bounds[xn], nx)
-    ys = np.linspace(*bounds[yn], ny)
-    out = Path(args.out or os.path.join('out', f'{case.name}_map'))
-    out.mkdir(parents=True, exist_ok=True)
-
-    def progress(done, total):
-        if not args.quiet and (done % max(1, total // 20) == 0 or done == total):
-            print(f'  {done}/{total} points', flush=True)
-
-    data = level_flight_map(case.design, xn, xs, yn, ys, case.environment, progress=progress)
-    np.savez(out / 'level_map.npz', **{k: v for k, v in data.items() if k != 'errors'})
-    (out / 'level_map_errors.json').write_text(json.dumps(data['errors'], indent=1))
-    plot_level_flight_map(data, out / 'level_map.png')
+        print(f'scmdao: --grid {args.grid!r} must be NxM, e.g. 21x21', file=sys.stderr)
+        return 2
+    tmax = _floats(args.tmax, '--tmax') if args.tmax else None
+    ranges = {}
+    for key in ('x_range', 'y_range'):
+        text = getattr(args, key)
+        if text is not None:
+            vals = _floats(text, f'--{key.replace("_", "-")}')
+            if len(vals) != 2:
+                print(
+                    f'scmdao: --{key.replace("_", "-")} {text!r} must be LOWER,UPPER',
+                    file=sys.stderr,
+                )
+                return 2
+            ranges[key] = tuple(vals)
+    try:
+        s = run_map(
+            case,
+            grid=(nx, ny),
+            x_name=args.x,
+            y_name=args.y,
+            max_times=tmax,
+            out_dir=args.out,
+            quiet=args.quiet,
+            procs_per_model=args.procs_per_model,
+            **ranges,
+        )
+    except MapError as err:
+        print(f'scmdao: {err}', file=sys.stderr)
+        return 2
+    if s is None:  # an MPI rank other than 0
+        return 0
+    feas = ', '.join(f'{n} for T_max = {t} s' for t, n in s['n_feasible'].items())
+    u = s['best']['unconstrained']
     print(
-        f'{int(data["feasible"].sum())} feasible, {int((~data["converged"]).sum())} failed '
-        f'of {nx * ny} points; wrote {out}/level_map.png, level_map.npz'
+        f'{case.name}: {s["n_points"]} points in {s["wall_s"]:.1f} s on {s["n_ranks"]} rank(s); '
+        f'{s["n_failed"]} failed, {s["n_config_feasible"]} configurationally feasible; '
+        f'feasible: {feas}'
+    )
+    if u:
+        print(
+            f'best point without the maneuver limit: D = {u["range"]:.1f} m at '
+            f'{s["x_name"]} = {u[s["x_name"]]:g}, {s["y_name"]} = {u[s["y_name"]]:g} '
+            f'(T_mocp = {u["maneuver_time"]:.3f} s)'
+        )
+    out = Path(s['plots'][0]).parent
+    print(
+        f'wrote {out}/map.json, {", ".join(Path(p).name for p in s["plots"])}, '
+        f'{", ".join(s["recorder_files"])}'
     )
     return 0
 
@@ -192,9 +228,15 @@ def _maneuver(args):
 
 
 def _plot(args):
+    from scmdao.maps.plots import write_map_plots
+    from scmdao.maps.reader import is_map_recording
     from scmdao.problem.plots import write_plots
 
     cases_sql = Path(args.cases_sql)
+    if is_map_recording(cases_sql):
+        for path in write_map_plots(cases_sql, args.out):
+            print(path)
+        return 0
     if not cases_sql.is_file():
         print(f'scmdao: no recorder file {cases_sql}', file=sys.stderr)
         return 2
@@ -253,13 +295,28 @@ def main(argv=None):
         'DIR/cases.sql (kept as DIR/cases.part<k>.sql)',
     )
     p.set_defaults(func=_run)
-    p = sub.add_parser('map', help='level-flight design-space map over two design variables')
+    p = sub.add_parser(
+        'map',
+        help='design-space map over two design variables: range, T_mocp, feasible regions '
+        '(in parallel under mpiexec)',
+    )
     p.add_argument('case', help='case file (TOML)')
     p.add_argument('--grid', default='21x21', help='NxM grid (default 21x21)')
-    p.add_argument('--x', default='cavitator_diameter', help='first map variable')
-    p.add_argument('--y', default='speed', help='second map variable')
+    p.add_argument('--x', default='cavitator_diameter', help='first map variable (d_c)')
+    p.add_argument('--y', default='speed', help='second map variable (V)')
+    p.add_argument(
+        '--tmax', default=None, help="T_max limits (s), comma-separated; default the case's"
+    )
+    p.add_argument('--x-range', default=None, help="LOWER,UPPER of x (default the case's bounds)")
+    p.add_argument('--y-range', default=None, help="LOWER,UPPER of y (default the case's bounds)")
     p.add_argument('--out', default=None, help='output directory (default out/<case>_map)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
+    p.add_argument(
+        '--procs-per-model',
+        type=int,
+        default=1,
+        help='MPI ranks per model copy (the points are spread over size / this copies)',
+    )
     p.set_defaults(func=_map)
     p = sub.add_parser('maneuver', help="minimum-time heading change of a case's start design")
     p.add_argument('case', help='case file (TOML)')
@@ -267,8 +324,14 @@ def main(argv=None):
     p.add_argument('--intervals', type=int, default=None, help='grid intervals (default 40)')
     p.add_argument('--out', default=None, help='output directory (default out/<case>_maneuver)')
     p.set_defaults(func=_maneuver)
-    p = sub.add_parser('plot', help='history and configuration plots of a recorder file')
-    p.add_argument('cases_sql', help="recorder file, e.g. a study's DIR/cases.sql")
+    p = sub.add_parser(
+        'plot', help="plots of a recorder file: a study's history and configuration, or a map's"
+    )
+    p.add_argument(
+        'cases_sql',
+        help="recorder file, e.g. a study's or a map's DIR/cases.sql (an MPI map's per-rank "
+        'files DIR/cases.sql_<rank> are read together)',
+    )
     p.add_argument(
         '--out', default=None, help='output directory (default: that of the recorder file)'
     )

@@ -39,6 +39,11 @@ class Maneuver(om.ExplicitComponent):
         self.n_solves = 0
         self._solved_at = None
 
+    def reset(self):
+        """Forget the last solution: the next evaluation solves from a cold start."""
+        self.result = None
+        self._solved_at = None
+
     def initialize(self):
         """Declare options."""
         self.options.declare(
@@ -137,6 +142,8 @@ class Maneuver(om.ExplicitComponent):
                 warm_start=warm,
             )
         except (ManeuverError, ValueError) as err:
+            # no value of an earlier design may be recorded with this failed one
+            outputs.set_val(np.nan)
             raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         self.result = r
         self._solved_at = vals

@@ -10,12 +10,11 @@ nominal vehicle against the last successful recorded design in side view.
 """
 
 import json
-import re
 from pathlib import Path
 
 import numpy as np
-import openmdao.api as om
 
+from scmdao.core.recording import case_stage, driver_cases
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.geometry.mass import mass_properties
 
@@ -28,20 +27,11 @@ _LINESTYLES = ['-', '--', '-.', ':']
 
 
 def _driver_cases(cases_sql):
-    """The driver cases of a recorder file in recording order (by the recorder's counter)."""
-    cr = om.CaseReader(str(cases_sql))
-    cases = sorted(cr.get_cases('driver', recurse=False), key=lambda c: c.counter)
-    if not cases:
-        raise ValueError(f'{cases_sql}: no driver cases recorded')
-    return cr, cases
+    """The driver cases of a serial or MPI recording in recording order."""
+    return driver_cases(cases_sql)
 
 
-def _stage(case_name):
-    """Stage prefix of a case name: 'search_rank0:RandomRestart_SLSQP|7' -> 'search'."""
-    m = re.match(r'^(.*?)_?rank\d+:', case_name)
-    if m:
-        return m.group(1)
-    return case_name.split(':', 1)[0] if ':' in case_name else ''
+_stage = case_stage
 
 
 def _entries(meta, key, size):

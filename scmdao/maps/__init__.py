@@ -1,0 +1,1 @@
+"""Design-space maps: the model of one map point, its driver, the reader and the plots."""

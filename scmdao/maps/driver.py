@@ -1,0 +1,74 @@
+"""
+MapDriver: an ``om.AnalysisDriver`` that evaluates the points of a design-space map.
+
+AnalysisDriver (unlike DOEDriver, whose recorder metadata marks every case successful) records a
+point whose analysis raised ``om.AnalysisError`` with ``success = 0`` and the traceback as its
+message, and goes on with the next point. Under MPI, ``run_parallel=True`` spreads the points
+over ``comm.size // procs_per_model`` model copies and every copy records its own file
+(``cases.sql_<rank>``, plus ``cases.sql_meta``). This subclass adds two things:
+
+- before each point, the outputs of every analysis component are set to NaN, so that a
+  component downstream of a failed one records NaN, never the value of an earlier point;
+- a progress callback on rank 0.
+"""
+
+import time
+
+import numpy as np
+import openmdao.api as om
+
+
+class MapDriver(om.AnalysisDriver):
+    """
+    Evaluate a list of samples, recording every one; failed points are recorded as failed.
+
+    Parameters
+    ----------
+    samples : list of dict
+        The samples, ``{promoted input name: {'val': value}}`` (see ``om.AnalysisDriver``).
+    progress : callable or None
+        Called on rank 0 after each of its points as ``progress(done, failed, total, elapsed)``,
+        with ``done`` and ``failed`` estimated over all ranks from rank 0's share.
+    **kwargs
+        Driver options (``run_parallel``, ``procs_per_model``, ``batch_size``).
+    """
+
+    def __init__(self, samples=None, progress=None, **kwargs):
+        super().__init__(samples=samples, **kwargs)
+        self._name = 'MapDriver'
+        self._progress = progress
+        self._n_samples = len(samples) if samples is not None else 0
+        self._local_done = 0
+        self._local_failed = 0
+        self._start = None
+
+    def run(self):
+        """
+        Evaluate every sample (in parallel when ``run_parallel`` and under MPI).
+
+        Returns
+        -------
+        bool
+            Failure flag: always False (failed points are recorded, not raised).
+        """
+        self._local_done = self._local_failed = 0
+        self._start = time.perf_counter()
+        return super().run()
+
+    def _run_sample(self, sample, sample_num):
+        model = self._problem().model
+        for comp in model.system_iter(recurse=True, typ=om.ExplicitComponent):
+            if not isinstance(comp, om.IndepVarComp):
+                comp._outputs.set_val(np.nan)
+        super()._run_sample(sample, sample_num)
+        self._local_done += 1
+        self._local_failed += int(self._metadata['success'] == 0)
+        comm = self._problem_comm
+        if self._progress is not None and (comm is None or comm.rank == 0):
+            share = self._num_colors if self.options['run_parallel'] else 1
+            self._progress(
+                min(self._local_done * share, self._n_samples),
+                self._local_failed * share,
+                self._n_samples,
+                time.perf_counter() - self._start,
+            )

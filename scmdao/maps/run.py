@@ -1,0 +1,207 @@
+"""
+Run a design-space map: build, evaluate every point (in parallel under MPI), read back, plot.
+
+Serial: ``scmdao map CASE --grid 21x21 --out DIR``. Parallel: ``mpiexec -n K scmdao map ...``;
+the points are spread over the ranks by `MapDriver` (``run_parallel``, ``procs_per_model``),
+each rank records ``DIR/cases.sql_<rank>``, and rank 0 reads them together and writes the same
+``map.json`` and plots as a serial run.
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import openmdao.api as om
+from openmdao.utils.mpi import MPI
+
+from scmdao.maps.model import build_map_problem, map_grid
+from scmdao.maps.plots import write_map_plots
+from scmdao.maps.reader import best_points, read_map
+
+
+def _fmt_time(s):
+    return f'{s:.0f} s' if s < 120 else f'{s / 60:.1f} min'
+
+
+def progress_printer(stream=None, every=5.0):
+    """
+    A `MapDriver` progress callback: points done, failures, elapsed time and time left.
+
+    Parameters
+    ----------
+    stream : file or None
+        Where to print (default stdout).
+    every : float
+        Minimum seconds between two lines (the last point always prints).
+
+    Returns
+    -------
+    callable
+        ``progress(done, failed, total, elapsed)``.
+    """
+    last = [-np.inf]
+
+    def progress(done, failed, total, elapsed):
+        if elapsed - last[0] < every and done < total:
+            return
+        last[0] = elapsed
+        left = elapsed / done * (total - done) if done else float('nan')
+        print(
+            f'  map: {done}/{total} points, {failed} failed, {_fmt_time(elapsed)} elapsed, '
+            f'about {_fmt_time(left)} left',
+            file=stream or sys.stdout,
+            flush=True,
+        )
+
+    return progress
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _jsonable(v.tolist())
+    if isinstance(v, (float, np.floating)):
+        return None if not np.isfinite(v) else float(v)
+    if isinstance(v, (np.integer, np.bool_)):
+        return v.item()
+    return v
+
+
+def map_summary(data):
+    """
+    The summary of a read-back map (what ``map.json`` holds).
+
+    Parameters
+    ----------
+    data : dict
+        Output of `read_map`.
+
+    Returns
+    -------
+    dict
+        Grid, every grid array, the failures and the best points.
+    """
+    keys = (
+        'range',
+        'thrust',
+        'maneuver_time',
+        'cavity_clearance',
+        'fin_immersion_min',
+        'planing_margin',
+        'config_feasible',
+        'turn_feasible',
+        'failed',
+    )
+    s = {
+        'x_name': data['x_name'],
+        'y_name': data['y_name'],
+        'x': data['x'],
+        'y': data['y'],
+        'max_time': data['max_time'],
+        'n_points': int(data['x'].size * data['y'].size),
+        'n_failed': len(data['failures']),
+        'n_config_feasible': int(data['config_feasible'].sum()),
+        'n_feasible': {
+            float(t): int(data['feasible'][..., k].sum()) for k, t in enumerate(data['max_time'])
+        },
+        'best': best_points(data),
+        'failures': data['failures'],
+        'grid': {k: data[k] for k in keys},
+        'feasible': data['feasible'],
+    }
+    return _jsonable(s)
+
+
+def run_map(
+    case,
+    grid=(21, 21),
+    x_name='cavitator_diameter',
+    y_name='speed',
+    max_times=None,
+    out_dir=None,
+    quiet=False,
+    procs_per_model=1,
+    x_range=None,
+    y_range=None,
+):
+    """
+    Evaluate, record, read back and plot a design-space map of a case.
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+    grid : tuple of int
+        (nx, ny).
+    x_name, y_name : str
+        The map variables (default d_c and V).
+    max_times : sequence of float or None
+        T_max limits of the feasible regions (default the case's).
+    out_dir : str or Path or None
+        Output directory (default ``out/<case>_map``).
+    quiet : bool
+        No progress lines.
+    procs_per_model : int
+        MPI ranks per model copy (the points are spread over ``size // procs_per_model`` copies).
+    x_range, y_range : tuple or None
+        Ranges of the map variables (default the case's bounds).
+
+    Returns
+    -------
+    dict or None
+        The summary (on rank 0; None on the other ranks).
+    """
+    comm = MPI.COMM_WORLD if MPI else None
+    rank = comm.rank if comm is not None else 0
+    parallel = comm is not None and comm.size > 1
+    xs, ys = map_grid(case, x_name, y_name, *grid, x_range=x_range, y_range=y_range)
+    out = Path(out_dir or Path('out') / f'{case.name}_map')
+    cases_sql = out / 'cases.sql'
+    if rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        for old in out.glob('cases.sql*'):
+            old.unlink()
+    if parallel:
+        comm.barrier()
+    prob = build_map_problem(
+        case,
+        x_name,
+        xs,
+        y_name,
+        ys,
+        max_times=max_times,
+        recorder=om.SqliteRecorder(str(cases_sql), record_viewer_data=False),
+        run_parallel=parallel,
+        procs_per_model=procs_per_model,
+        progress=None if quiet else progress_printer(),
+    )
+    if rank == 0 and not quiet:
+        where = f'on {comm.size} MPI ranks' if parallel else 'serially'
+        print(
+            f'{case.name}: map of {x_name} x {y_name}, {xs.size} x {ys.size} points, {where}',
+            flush=True,
+        )
+    t0 = time.perf_counter()
+    prob.run_driver()
+    prob.cleanup()
+    wall = time.perf_counter() - t0
+    if parallel:
+        comm.barrier()
+    if rank != 0:
+        return None
+    data = read_map(cases_sql)
+    summary = map_summary(data)
+    summary.update(
+        case=case.name,
+        wall_s=wall,
+        n_ranks=comm.size if parallel else 1,
+        recorder_files=[Path(f).name for f in data['files']],
+    )
+    (out / 'map.json').write_text(json.dumps(summary, indent=1))
+    summary['plots'] = [str(p) for p in write_map_plots(cases_sql, out)]
+    return summary
