@@ -10,6 +10,15 @@ RandomRestartDriver: the reference's "simple strategy" for a disconnected feasib
    variables restricted to the ball of the same radius around it (the max-norm ball, i.e. a box,
    intersected with the bounds).
 
+The search evaluates its samples in batches of ``search_batch`` and stops at the end of the first
+batch that holds a feasible sample, taking the first feasible one in sample order. Under MPI with
+``run_parallel`` the samples of a batch are spread over the ``comm.size // procs_per_model``
+model copies (OpenMDAO's DOE pattern: the communicator is split by color, every color records
+its own file ``cases.sql_<rank>``), and the results are gathered on every rank, so that a run on
+K ranks evaluates and records the same samples, and ends at the same design, as a serial run
+with the same ``search_batch``. The local optimizations (stages 1 and 4) are single runs: every
+model copy makes the same run and the first one records it.
+
 The local optimizer is scipy's, through `om.ScipyOptimizeDriver` (SLSQP by default). A failed
 analysis (``om.AnalysisError``) is recorded with ``success=0`` and its message, and counts as an
 infeasible point; it ends a local optimization stage (SLSQP cannot back off), after which the
@@ -23,6 +32,7 @@ import traceback
 import numpy as np
 import openmdao.api as om
 from openmdao.core.driver import RecordingDebugging
+from openmdao.utils.mpi import MPI
 
 
 class FailureRecording:
@@ -87,6 +97,10 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._switches = None
         self._best_first = None
         self._last_good = None
+        self._problem_comm = None
+        self._color = 0
+        self._num_colors = 1
+        self._record_here = True
 
     def _declare_options(self):
         super()._declare_options()
@@ -135,6 +149,28 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             'switch between feasible and infeasible along the first path',
         )
         self.options.declare(
+            'search_batch',
+            types=int,
+            default=1,
+            lower=1,
+            desc='samples evaluated per batch of the search; the search stops at the end of the '
+            'first batch with a feasible sample (the same value gives the same run serially and '
+            'on any number of MPI ranks; under MPI at least the number of model copies is used)',
+        )
+        self.options.declare(
+            'run_parallel',
+            types=bool,
+            default=False,
+            desc='under MPI, spread the samples of each search batch over the model copies',
+        )
+        self.options.declare(
+            'procs_per_model',
+            types=int,
+            default=1,
+            lower=1,
+            desc='MPI ranks per model copy when run_parallel',
+        )
+        self.options.declare(
             'feasibility_tol',
             types=float,
             default=1e-6,
@@ -144,6 +180,46 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _get_name(self):
         return f'RandomRestart_{self.options["optimizer"]}'
+
+    # --------------------------------------------------------------------------------------
+    # MPI: model copies (colors), as OpenMDAO's DOE and Analysis drivers make them
+
+    def _setup_comm(self, comm):
+        self._problem_comm = comm
+        self._color, self._num_colors = 0, 1
+        if not (MPI and self.options['run_parallel']) or comm.size == 1:
+            return comm
+        ppm = self.options['procs_per_model']
+        if comm.size % ppm:
+            raise RuntimeError(
+                f'{self.msginfo}: {comm.size} MPI processes cannot be split into model copies '
+                f'of procs_per_model = {ppm}; use a multiple of {ppm} processes'
+            )
+        self._num_colors = comm.size // ppm
+        self._color = comm.rank % self._num_colors
+        return comm.Split(self._color)
+
+    def _setup_recording(self):
+        if MPI and self._num_colors > 1:
+            # the first rank of every model copy records (ranks 0 .. copies - 1, one per color)
+            for recorder in self._rec_mgr:
+                recorder.record_on_process = self._problem_comm.rank < self._num_colors
+        super()._setup_recording()
+
+    def record_iteration(self):
+        """Record the current case, unless another model copy records this one."""
+        if self._record_here:
+            super().record_iteration()
+
+    def _copies(self, value):
+        """Gather ``value`` from every model copy (a list indexed by color)."""
+        if self._num_colors == 1:
+            return [value]
+        every = self._problem_comm.allgather((self._color, value))
+        out = [None] * self._num_colors
+        for color, v in every:
+            out[color] = v
+        return out
 
     # --------------------------------------------------------------------------------------
     # evaluation and recording
@@ -172,6 +248,8 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _evaluate(self, x):
         """Run the model at normalized design x, recorded under the stage; True if it ran."""
+        if self._stage != 'search':
+            self._record_here = self._color == 0
         self._set_normalized(x)
         rec = self._recording_iter
         base = rec.prefix
@@ -260,6 +338,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
     def _local(self, stage, cons, box=None):
         """One local optimization with the constraints ``cons`` and optional box [lo, hi]."""
         self._stage = stage
+        self._record_here = self._color == 0
         saved_cons, saved_bounds = self._cons, {}
         self._cons = {n: m for n, m in self._all_cons.items() if n in cons}
         rec = self._recording_iter
@@ -355,30 +434,69 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             # start: optimize with every constraint from it (the search is not needed)
             return self._restricted(x1, r, tol)
 
-        self._stage = 'search'
-        rng = np.random.default_rng(self.options['seed'])
-        mask = self._search_mask()
-        hook = self.options['sample_hook']
-        xf = None
-        for _ in range(self.options['max_samples']):
-            d = np.zeros(x1.size)
-            step = rng.normal(size=int(mask.sum()))
-            d[mask] = step * r * rng.random() ** (1.0 / mask.sum()) / np.linalg.norm(step)
-            xs = np.clip(x1 + d, 0.0, 1.0)
-            if hook is not None:
-                self._set_normalized(xs)
-                hook(self._problem())
-                xs = self._normalized()
-            if self._evaluate(xs) and self._violation() <= tol:
-                xf = xs
-                break
+        xf = self._search(x1, r, tol)
         if xf is None:
             self.stage_summary['search'].update({'feasible': False})
             self._stage = None
             self._set_normalized(x1)
             return True
-        self._note('search', xf)
-        return self._restricted(xf, r, tol, mask)
+        return self._restricted(xf, r, tol)
+
+    def _search(self, x1, r, tol):
+        """Stage 3: the first feasible sample of the ball around x1, batch by batch."""
+        self._stage = 'search'
+        rng = np.random.default_rng(self.options['seed'])
+        mask = self._search_mask()
+        hook = self.options['sample_hook']
+        batch_size = max(self.options['search_batch'], self._num_colors)
+        n_max = self.options['max_samples']
+        base = self.iter_count
+        done, failures, xf = 0, 0, None
+        self._record_here = True
+        while done < n_max and xf is None:
+            batch = []
+            for _ in range(min(batch_size, n_max - done)):
+                d = np.zeros(x1.size)
+                step = rng.normal(size=int(mask.sum()))
+                d[mask] = step * r * rng.random() ** (1.0 / mask.sum()) / np.linalg.norm(step)
+                batch.append(np.clip(x1 + d, 0.0, 1.0))
+            mine = []
+            for b, xs in enumerate(batch):
+                if b % self._num_colors != self._color:
+                    continue
+                # every sample has its own case number, whichever model copy evaluates it
+                self.iter_count = base + done + b
+                xs = self._prepare(xs, hook)
+                ran = self._evaluate(xs)
+                mine.append((done + b, ran, ran and self._violation() <= tol, xs))
+            results = sorted(r for part in self._copies(mine) for r in part)
+            failures += sum(1 for _, ran, _, _ in results if not ran)
+            feasible = [xs for _, _, ok, xs in results if ok]
+            done += len(batch)
+            if feasible:
+                xf = feasible[0]
+        self.iter_count = base + done
+        if xf is not None:
+            # every model copy continues from the same state: the chosen sample, prepared and
+            # evaluated again (not recorded: it is a case of the search already)
+            self._record_here = False
+            self._evaluate(self._prepare(xf, hook))
+            self.iter_count -= 1
+            self._record_here = True
+        # the totals over every model copy (each counted only its own evaluations)
+        row = self.stage_summary.setdefault('search', {})
+        row.update({'evaluations': done, 'failures': failures, 'batch': batch_size})
+        if xf is not None:
+            self._note('search', xf)
+        return xf
+
+    def _prepare(self, xs, hook):
+        """Set a sample and run the sample hook; the sample as the hook left it."""
+        if hook is None:
+            return xs
+        self._set_normalized(xs)
+        hook(self._problem())
+        return self._normalized()
 
     def _restricted(self, xf, r, tol, mask=None):
         """Stage 4: optimize with every constraint in the ball of radius r around xf."""

@@ -10,6 +10,7 @@ design variables, with the trim residuals as equality constraints, as in the ref
 
 import numpy as np
 import openmdao.api as om
+from openmdao.utils.mpi import MPI
 
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.core.options import (
@@ -25,6 +26,7 @@ from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import DEFAULT_INTERVALS
 from scmdao.performance.breguet import BreguetRange
+from scmdao.problem.case import CaseError
 from scmdao.trim.residuals import initial_guess, turn_rate
 from scmdao.trim.solve import TrimError, trim
 from scmdao.trim.trim_comp import TRIM_INPUTS, Trim
@@ -105,6 +107,11 @@ def _retrim_hook(case, conditions, limits):
                     continue
                 _set_trim(prob, group, z, limits)
                 break
+        # each sample's maneuver is solved from a cold start, not from the previous sample's
+        # solution: a sample's result then does not depend on which samples were evaluated
+        # before it on this process, and a parallel search equals the serial one
+        for comp in prob.model.system_iter(recurse=True, typ=Maneuver):
+            comp.reset()
 
     return hook
 
@@ -187,6 +194,13 @@ def build_problem(
         The set-up problem (``final_setup`` done), with the start design and trims loaded.
     """
     env = case.environment
+    parallel = bool(MPI) and MPI.COMM_WORLD.size > 1
+    if parallel and driver and case.driver['name'] != 'RandomRestart':
+        raise CaseError(
+            f'driver.name = {case.driver["name"]!r} runs one optimization, which does not '
+            f'spread over {MPI.COMM_WORLD.size} MPI processes; run it without mpiexec, or use '
+            f"'RandomRestart', whose search spreads its samples over the processes"
+        )
     prob = om.Problem(name=name or case.name, reports=reports)
     model = prob.model
     ivc = model.add_subsystem('design', om.IndepVarComp(), promotes=['*'])
@@ -265,6 +279,8 @@ def build_problem(
                 operational_constraints=operational,
                 search_variables=list(case.bounds),
                 sample_hook=_retrim_hook(case, conditions, limits),
+                search_batch=drv['search_batch'],
+                run_parallel=parallel,
             )
         else:
             prob.driver = RecordingScipyOptimizeDriver(

@@ -42,6 +42,7 @@ _DRIVER_KEYS = {
     'max_samples',
     'seed',
     'radius_from_switches',
+    'search_batch',
 }
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
@@ -279,7 +280,7 @@ def case_from_dict(data, name='case', source=None):
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
     ref = _num('driver.objective_ref', drv_t.get('objective_ref', 1.0e4), positive=True)
     drv = {'name': dname, 'maxiter': maxiter, 'tol': tol, 'objective_ref': ref}
-    restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches'}
+    restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches', 'search_batch'}
     if dname != 'RandomRestart' and restart_keys & set(drv_t):
         raise CaseError(
             f'driver keys {sorted(restart_keys & set(drv_t))} need '
@@ -305,8 +306,18 @@ def case_from_dict(data, name='case', source=None):
         switches = drv_t.get('radius_from_switches', False)
         if not isinstance(switches, bool):
             raise CaseError(f'driver.radius_from_switches = {switches!r} must be true or false')
+        batch = drv_t.get('search_batch', 1)
+        if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+            raise CaseError(
+                f'driver.search_batch = {batch!r} must be an integer >= 1 (samples per batch '
+                f'of the random search)'
+            )
         drv.update(
-            radius=float(radius), max_samples=samples, seed=seed, radius_from_switches=switches
+            radius=float(radius),
+            max_samples=samples,
+            seed=seed,
+            radius_from_switches=switches,
+            search_batch=batch,
         )
 
     return Case(

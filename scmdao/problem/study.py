@@ -7,12 +7,15 @@ file alone), and an N2 diagram to ``n2_diagrams/<case>.html``.
 """
 
 import json
+import os
 import time
 from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
+from openmdao.utils.mpi import MPI
 
+from scmdao.core.recording import recorder_files
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
 from scmdao.geometry.mass import mass_properties
@@ -362,11 +365,23 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
 
     Returns
     -------
-    dict
-        The summary (also written to ``summary.json``).
+    dict or None
+        The summary (also written to ``summary.json``); None on MPI ranks other than 0.
     """
+    comm = MPI.COMM_WORLD if MPI else None
+    parallel = comm is not None and comm.size > 1
+    rank = comm.rank if parallel else 0
+    if parallel and resume:
+        raise ValueError('--resume is for serial runs; run the resumed study without mpiexec')
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    if rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        if not resume:
+            # stale recorder files of an earlier run (serial or MPI) would be read with these
+            for old in out.glob('cases.sql*'):
+                old.unlink()
+    if parallel:
+        comm.barrier()
     prob = build_problem(case, model_options=opts, driver=True, recorder=None)
     resumed = _resume_into(prob, out) if resume else None
     prob.driver.add_recorder(om.SqliteRecorder(str(out / 'cases.sql')))
@@ -374,9 +389,11 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     ro['includes'] = ['*']
     ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
     if not quiet:
-        prob.driver.add_recorder(ProgressRecorder(label=f'[{case.name}] '))
+        # on every rank (recorders must match), printing on rank 0 only
+        stream = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
+        prob.driver.add_recorder(ProgressRecorder(stream=stream, label=f'[{case.name}] '))
     prob.final_setup()
-    if n2_dir is not None:
+    if n2_dir is not None and rank == 0:
         write_n2(prob, n2_dir, case.name)
     t0 = time.perf_counter()
     error = None
@@ -389,7 +406,25 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         prob.driver.result.success = False
     finally:
         prob.cleanup()
-    summary = summarize(prob, case, time.perf_counter() - t0, opts)
+    wall = time.perf_counter() - t0
+    per_rank = None
+    if parallel:
+        man = getattr(prob.model, 'maneuver', None)
+        per_rank = comm.gather(
+            (int(prob.model.iter_count), int(man.n_solves) if man is not None else 0), root=0
+        )
+        comm.barrier()
+        if rank != 0:
+            return None
+    summary = summarize(prob, case, wall, opts)
+    if per_rank is not None:
+        summary['mpi'] = {
+            'ranks': comm.size,
+            'model_copies': prob.driver._num_colors,
+            'model_evals_per_rank': [e for e, _ in per_rank],
+            'maneuver_solves_per_rank': [m for _, m in per_rank],
+            'recorder_files': [f.name for f in recorder_files(out / 'cases.sql')],
+        }
     if resumed is not None:
         summary['resumed_from'] = resumed
     if error is not None:
