@@ -251,7 +251,15 @@ def _n2(args):
 
     for path in args.cases:
         case = load_case(path)
-        print(f'wrote {write_n2(build_problem(case), args.out, case.name)}')
+        if args.map:
+            from scmdao.maps.model import build_map_problem, map_grid
+
+            xs, ys = map_grid(case, 'cavitator_diameter', 'speed', 2, 2)
+            prob = build_map_problem(case, 'cavitator_diameter', xs, 'speed', ys)
+            prob.final_setup()
+            print(f'wrote {write_n2(prob, args.out, f"{case.name}_map")}')
+        else:
+            print(f'wrote {write_n2(build_problem(case), args.out, case.name)}')
     return 0
 
 
@@ -339,6 +347,9 @@ def main(argv=None):
     p = sub.add_parser('n2', help='write the N2 diagrams of cases (default n2_diagrams/)')
     p.add_argument('cases', nargs='+', help='case files (TOML)')
     p.add_argument('--out', default='n2_diagrams', help='output directory')
+    p.add_argument(
+        '--map', action='store_true', help='the model of a map point instead (<case>_map.html)'
+    )
     p.set_defaults(func=_n2)
     args = parser.parse_args(argv)
     from scmdao.problem.case import CaseError
