@@ -237,8 +237,12 @@ def _plot(args):
         for path in write_map_plots(cases_sql, args.out):
             print(path)
         return 0
-    if not cases_sql.is_file():
-        print(f'scmdao: no recorder file {cases_sql}', file=sys.stderr)
+    from scmdao.core.recording import recorder_files
+
+    try:
+        recorder_files(cases_sql)
+    except FileNotFoundError as err:
+        print(f'scmdao: {err}', file=sys.stderr)
         return 2
     for path in write_plots(cases_sql, args.out):
         print(path)

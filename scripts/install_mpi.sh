@@ -37,7 +37,8 @@ fi
 
 "$PIP" install -q mpich 'mpi4py>=4'
 mkdir -p "$WHEELS"
-if ! ls "$WHEELS"/petsc-$PETSC_VERSION-*.whl "$WHEELS"/petsc4py-$PETSC_VERSION-*.whl >/dev/null 2>&1; then
+PY=$("$VENV/bin/python" -c 'import sys; print(f"cp{sys.version_info[0]}{sys.version_info[1]}")')
+if ! ls "$WHEELS"/petsc-$PETSC_VERSION-*.whl "$WHEELS"/petsc4py-$PETSC_VERSION-$PY-*.whl >/dev/null 2>&1; then
     echo "install_mpi: building PETSc $PETSC_VERSION and petsc4py against mpich (once; about 10 min)"
     start=$(date +%s)
     PATH="$VENV/bin:$PATH" MPICC="$VENV/bin/mpicc" \
@@ -46,7 +47,7 @@ if ! ls "$WHEELS"/petsc-$PETSC_VERSION-*.whl "$WHEELS"/petsc4py-$PETSC_VERSION-*
 fi
 # exactly the cached wheels (a petsc of the same version built without MPI may be installed)
 "$PIP" install -q --no-deps --force-reinstall "$WHEELS"/petsc-$PETSC_VERSION-*.whl \
-    "$WHEELS"/petsc4py-$PETSC_VERSION-*.whl
+    "$WHEELS"/petsc4py-$PETSC_VERSION-$PY-*.whl
 "$PIP" install -q --find-links "$WHEELS" -e "$ROOT[mpi]"
 
 # libpetsc finds libmpi through the run path of the venv it was built in; point it at this

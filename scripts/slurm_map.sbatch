@@ -6,5 +6,6 @@
 #SBATCH --cpus-per-task=1
 #SBATCH --time=01:00:00
 export OPENMDAO_REPORTS=0 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
-srun --mpi=pmi2 .venv/bin/scmdao map cases/b_active.toml --grid 61x61 --tmax 6,5.5,5,4.5 \
-    --out out/b_active_map_61
+# python -m mpi4py: an uncaught exception on one rank aborts them all instead of hanging
+srun --mpi=pmi2 .venv/bin/python -m mpi4py -m scmdao.cli map cases/b_active.toml --grid 61x61 \
+    --tmax 6,5.5,5,4.5 --out out/b_active_map_61

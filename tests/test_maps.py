@@ -133,6 +133,9 @@ def test_map_nominal_point_and_records(small_map):
     for c in failed:
         assert 'level_trim' in c.msg and 'did not converge' in c.msg
         assert np.isnan(c['maneuver_time'][0]) and np.isnan(c['range'][0])
+        # nor an input of a component downstream of the failed trim, from an earlier point
+        assert np.isnan(c.inputs['performance.thrust'][0])
+        assert np.isnan(c.inputs['maneuver_margin.maneuver_time'][0])
     assert {(f['i'], f['j']) for f in data['failures']} >= {(0, 0), (1, 0)}
     assert all(f['kind'] == 'level trim failed' for f in data['failures'])
     summary = json.loads((out / 'map.json').read_text())
@@ -174,3 +177,15 @@ def test_failed_maneuver_is_recorded_and_the_map_goes_on(tmp_path, monkeypatch):
     # the trims of those points succeeded and are on the map; no T_max is met there
     assert np.isfinite(data['range'][1]).all()
     assert not data['feasible'][1].any()
+
+
+def test_an_incomplete_map_is_refused(small_map, tmp_path):
+    import shutil
+    import sqlite3
+
+    out, _ = small_map
+    shutil.copy(out / 'cases.sql', tmp_path / 'cases.sql')
+    with sqlite3.connect(tmp_path / 'cases.sql') as db:
+        db.execute("DELETE FROM driver_iterations WHERE iteration_coordinate LIKE '%|3'")
+    with pytest.raises(ValueError, match=r'3 points recorded .* 2 x 2 grid: .* missing: \[3\]'):
+        read_map(tmp_path / 'cases.sql')

@@ -214,3 +214,20 @@ def test_unknown_search_variable_is_refused(tmp_path):
     p = build_state(rr(search_variables=['nope']), tmp_path / 'x.sql')
     with pytest.raises(RuntimeError, match='nope'):
         p.run_driver()
+
+
+def test_search_batches_end_at_the_first_feasible_sample_in_order(tmp_path):
+    """Batches of 4: the search ends with its batch, at the sample a batch of 1 stops at."""
+    one = rr(radius=0.1, seed=0, max_samples=200)
+    p1 = build(one, tmp_path / 'one.sql')
+    p1.run_driver()
+    four = rr(radius=0.1, seed=0, max_samples=200, search_batch=4)
+    p4 = build(four, tmp_path / 'four.sql')
+    p4.run_driver()
+    n1 = one.stage_summary['search']['evaluations']
+    n4 = four.stage_summary['search']['evaluations']
+    assert n1 > 4  # several batches
+    assert n4 == 4 * -(-n1 // 4)  # the batch that holds sample n1, to its end
+    assert four.stage_summary['search']['x'] == one.stage_summary['search']['x']
+    assert p4.get_val('x')[0] == pytest.approx(p1.get_val('x')[0], abs=1e-12)
+    assert p4.get_val('y')[0] == pytest.approx(p1.get_val('y')[0], abs=1e-12)

@@ -85,7 +85,8 @@ def driver_cases(path):
         cases = [c for r in readers for c in r.get_cases('driver', recurse=False)]
 
         def key(c):
-            stage = case_stage(c.name)
+            # a run_driver(case_prefix=...) prefix comes before the stage: 'pfx_search'
+            stage = case_stage(c.name).rsplit('_', 1)[-1]
             order = STAGE_ORDER.index(stage) if stage in STAGE_ORDER else len(STAGE_ORDER)
             return order, case_iteration(c.name)
 

@@ -451,7 +451,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         batch_size = max(self.options['search_batch'], self._num_colors)
         n_max = self.options['max_samples']
         base = self.iter_count
-        done, failures, xf = 0, 0, None
+        done, failures, xf, kf, last = 0, 0, None, None, None
         self._record_here = True
         while done < n_max and xf is None:
             batch = []
@@ -460,27 +460,44 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
                 step = rng.normal(size=int(mask.sum()))
                 d[mask] = step * r * rng.random() ** (1.0 / mask.sum()) / np.linalg.norm(step)
                 batch.append(np.clip(x1 + d, 0.0, 1.0))
-            mine = []
+            mine, last = [], None
             for b, xs in enumerate(batch):
                 if b % self._num_colors != self._color:
                     continue
                 # every sample has its own case number, whichever model copy evaluates it
                 self.iter_count = base + done + b
-                xs = self._prepare(xs, hook)
-                ran = self._evaluate(xs)
-                mine.append((done + b, ran, ran and self._violation() <= tol, xs))
-            results = sorted(r for part in self._copies(mine) for r in part)
-            failures += sum(1 for _, ran, _, _ in results if not ran)
-            feasible = [xs for _, _, ok, xs in results if ok]
+                try:
+                    xs = self._prepare(xs, hook)
+                    ran = self._evaluate(xs)
+                    row = (done + b, ran, ran and self._violation() <= tol, xs, None)
+                except Exception as err:
+                    if self._num_colors == 1:
+                        raise
+                    # the other copies wait in the gather below: raise everywhere, not here only
+                    row = (done + b, False, False, xs, f'{type(err).__name__}: {err}')
+                mine.append(row)
+                last = done + b
+            results = sorted((r for part in self._copies(mine) for r in part), key=lambda r: r[0])
+            errors = [(k, e) for k, _, _, _, e in results if e is not None]
+            if errors:
+                k, e = errors[0]
+                raise RuntimeError(f'{self.msginfo}: the search stopped on sample {k}: {e}')
+            failures += sum(1 for _, ran, _, _, _ in results if not ran)
+            feasible = [(k, xs) for k, _, ok, xs, _ in results if ok]
             done += len(batch)
             if feasible:
-                xf = feasible[0]
+                kf, xf = feasible[0]
         self.iter_count = base + done
-        if xf is not None:
-            # every model copy continues from the same state: the chosen sample, prepared and
-            # evaluated again (not recorded: it is a case of the search already)
+        if xf is not None and last != kf:
+            # every model copy continues from the same state, the chosen sample's: a copy whose
+            # last evaluation was another sample evaluates it again (not recorded: it is a case
+            # of the search already)
             self._record_here = False
-            self._evaluate(self._prepare(xf, hook))
+            if not (self._evaluate(self._prepare(xf, hook)) and self._violation() <= tol):
+                raise RuntimeError(
+                    f'{self.msginfo}: sample {kf} was feasible, and is not when evaluated again: '
+                    'its analysis depends on what was evaluated before it'
+                )
             self.iter_count -= 1
             self._record_here = True
         # the totals over every model copy (each counted only its own evaluations)

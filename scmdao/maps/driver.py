@@ -7,8 +7,8 @@ message, and goes on with the next point. Under MPI, ``run_parallel=True`` sprea
 over ``comm.size // procs_per_model`` model copies and every copy records its own file
 (``cases.sql_<rank>``, plus ``cases.sql_meta``). This subclass adds two things:
 
-- before each point, the outputs of every analysis component are set to NaN, so that a
-  component downstream of a failed one records NaN, never the value of an earlier point;
+- before each point, the outputs of every analysis component and every input are set to NaN,
+  so that a component downstream of a failed one records NaN, never a value of an earlier point;
 - a progress callback on rank 0.
 """
 
@@ -34,6 +34,11 @@ class MapDriver(om.AnalysisDriver):
     """
 
     def __init__(self, samples=None, progress=None, **kwargs):
+        # one batch of all points: AnalysisDriver (3.45) numbers the first sample of every later
+        # batch like the last one of the batch before, and a map puts each case at its grid
+        # point by that number
+        if samples:
+            kwargs.setdefault('batch_size', len(samples))
         super().__init__(samples=samples, **kwargs)
         self._name = 'MapDriver'
         self._progress = progress
@@ -57,9 +62,13 @@ class MapDriver(om.AnalysisDriver):
 
     def _run_sample(self, sample, sample_num):
         model = self._problem().model
+        # nothing of the previous point may be recorded with this one: every analysis output,
+        # and every input (each is transferred again from its source before its component runs;
+        # those downstream of a failed component keep NaN)
         for comp in model.system_iter(recurse=True, typ=om.ExplicitComponent):
             if not isinstance(comp, om.IndepVarComp):
                 comp._outputs.set_val(np.nan)
+        model._inputs.set_val(np.nan)
         super()._run_sample(sample, sample_num)
         self._local_done += 1
         self._local_failed += int(self._metadata['success'] == 0)

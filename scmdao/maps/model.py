@@ -159,6 +159,13 @@ def build_map_problem(
 
     prob = om.Problem(name=name or f'{case.name}_map', comm=comm, reports=False)
     model = prob.model
+    # the grid's size, recorded with every point: a reader can tell an incomplete map
+    grid = model.add_subsystem('grid', om.IndepVarComp(), promotes=['*'])
+    grid.add_output(
+        'grid_shape',
+        val=[float(np.size(x_values)), float(np.size(y_values))],
+        desc='number of grid values of the two map variables (nx, ny)',
+    )
     design = list(DESIGN_INPUTS)
     model.add_subsystem('geometry', GeometryMass(), promotes=['*'])
     model.add_subsystem(

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scmdao.maps.reader import FAILURE_KINDS, best_points, read_map
+from scmdao.maps.reader import best_points, read_map
 
 _FAIL_MARKERS = {
     'level trim failed': ('x', 'k', 'no level trim within the control limits'),
@@ -63,7 +63,7 @@ def _boundaries(ax, data, X, Y):
 
 def _failures(ax, data, X, Y, kinds=None):
     gx, gy = np.meshgrid(X, Y)
-    for kind in FAILURE_KINDS.values() if kinds is None else kinds:
+    for kind in _FAIL_MARKERS if kinds is None else kinds:
         pts = [(f['i'], f['j']) for f in data['failures'] if f['kind'] == kind]
         if pts:
             i, j = np.array(pts).T

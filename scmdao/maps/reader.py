@@ -62,7 +62,7 @@ def is_map_recording(path):
     try:
         f = map_files(path)[0]
         cases = om.CaseReader(str(f)).list_cases('driver', recurse=False, out_stream=None)
-    except (FileNotFoundError, ValueError, KeyError):
+    except (OSError, ValueError, KeyError):
         return False
     return bool(cases) and 'MapDriver|' in cases[0]
 
@@ -113,11 +113,13 @@ def read_map(path):
         y = y[::-1]
     if values[x_name][0] > values[x_name][-1]:
         x = x[::-1]
-    nx, ny = x.size, y.size
-    if len(order) != nx * ny:
+    nx, ny = (int(v) for v in np.asarray(first['grid_shape']).ravel())
+    missing = sorted(set(range(nx * ny)) - set(order))
+    if missing or (x.size, y.size) != (nx, ny):
         raise ValueError(
-            f'{len(order)} points recorded for a {nx} x {ny} grid: the map is incomplete '
-            f'(samples missing: {sorted(set(range(nx * ny)) - set(order))[:20]} ...)'
+            f'{len(order)} points recorded in {[str(f) for f in files]} for a {nx} x {ny} grid: '
+            f'the map is incomplete (samples missing: {missing[:20]}'
+            f'{" ..." if len(missing) > 20 else ""})'
         )
     shape = (ny, nx)
     max_time = np.atleast_1d(np.asarray(first['max_time'], float))

@@ -388,10 +388,11 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     ro = prob.driver.recording_options
     ro['includes'] = ['*']
     ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
+    devnull = None
     if not quiet:
         # on every rank (recorders must match), printing on rank 0 only
-        stream = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
-        prob.driver.add_recorder(ProgressRecorder(stream=stream, label=f'[{case.name}] '))
+        devnull = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
+        prob.driver.add_recorder(ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
     prob.final_setup()
     if n2_dir is not None and rank == 0:
         write_n2(prob, n2_dir, case.name)
@@ -406,6 +407,8 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         prob.driver.result.success = False
     finally:
         prob.cleanup()
+        if devnull is not None:
+            devnull.close()
     wall = time.perf_counter() - t0
     per_rank = None
     if parallel:

@@ -322,7 +322,8 @@ def _fallback(d, speed, load_factor, env, opts, limits, z0, constrained):
             z = r.vector
         else:
             starts.append(z)
-    for start in [z0, *starts]:
+    # the unconstrained solve from z0 is the one that just failed: not again
+    for start in ([z0] if constrained else []) + starts:
         if constrained:
             r = attempt(start, load_factor, False)
             if not r.success:
