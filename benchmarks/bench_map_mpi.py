@@ -22,17 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from scmdao.maps.reader import read_map
+from scmdao.maps.reader import COMPARED_FIELDS, read_map
 
-FIELDS = (
-    'range',
-    'thrust',
-    'maneuver_time',
-    'cavity_clearance',
-    'fin_immersion_min',
-    'planing_margin',
-    'turn_thrust',
-)
+FIELDS = COMPARED_FIELDS
 
 
 def run(cmd, env):

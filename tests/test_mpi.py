@@ -18,7 +18,7 @@ import pytest
 
 from scmdao.cli import main
 from scmdao.core.recording import case_iteration, case_stage, driver_cases
-from scmdao.maps.reader import read_map
+from scmdao.maps.reader import COMPARED_FIELDS, read_map
 from scmdao.maps.run import run_map
 from scmdao.problem.case import load_case
 from tests.test_random_restart import build, rr
@@ -31,15 +31,7 @@ pytestmark = pytest.mark.skipif(
     not HAVE_MPI and os.environ.get('SCMDAO_REQUIRE_MPI') != '1',
     reason='MPI extra not installed (scripts/install_mpi.sh)',
 )
-FIELDS = (
-    'range',
-    'thrust',
-    'maneuver_time',
-    'cavity_clearance',
-    'fin_immersion_min',
-    'planing_margin',
-    'turn_thrust',
-)
+FIELDS = COMPARED_FIELDS
 
 
 def mpirun(args, n=2, timeout=900, module=False):

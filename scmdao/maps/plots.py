@@ -164,8 +164,19 @@ def plot_maneuver_time_map(data, path=None):
     fig, ax = plt.subplots(figsize=(7.5, 5.8))
     t = np.ma.masked_invalid(data['maneuver_time'])
     if t.count() >= 4:
-        cs = ax.contourf(X, Y, t, levels=20, cmap='plasma_r')
-        fig.colorbar(cs, ax=ax, label='T_mocp (s)')
+        # the colours resolve the times near the limits; the few very slow turns (up to the
+        # 60 s bound of T) share the top colour
+        lo, top = float(t.min()), float(t.max())
+        hi = min(top, max(2.0 * float(np.max(data['max_time'])), lo + 1.0))
+        cs = ax.contourf(
+            X,
+            Y,
+            t,
+            levels=np.linspace(lo, hi, 21),
+            cmap='plasma_r',
+            extend='max' if top > hi else 'neither',
+        )
+        fig.colorbar(cs, ax=ax, label='T_mocp (s)', format='%.1f')
         for k, tmax in enumerate(data['max_time']):
             if np.nanmin(t) < tmax < np.nanmax(t):
                 ax.contour(

@@ -38,6 +38,19 @@ _GRID_FIELDS = {
 map_files = recorder_files
 
 
+#: The grid arrays of `read_map` that hold solver values (what a serial and a parallel map of
+#: the same grid must agree on).
+COMPARED_FIELDS = (
+    'range',
+    'thrust',
+    'maneuver_time',
+    'cavity_clearance',
+    'fin_immersion_min',
+    'planing_margin',
+    'turn_thrust',
+)
+
+
 def _sample_number(name):
     m = re.search(r'\|(\d+)$', name)
     if m is None:

@@ -15,17 +15,13 @@ from scmdao.core.options import declare_environment, declare_load_factor, declar
 from scmdao.dynamics.limits import DEFAULT_LIMITS, ControlLimits
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.trim.solve import trim
+from scmdao.trim.trim_comp import TRIM_INPUTS
 
 _NOM = nominal_design()
 
-#: Outputs: name -> (shape, units, description).
+#: Outputs: name -> (shape, units, description): the trim unknowns, then S22 to S25.
 TRIM_SOLUTION = {
-    'attitude': (3, 'rad', 'roll, pitch (nose up), yaw of the trim'),
-    'body_velocity': (3, 'm/s', 'velocity of the nose in body axes (u, v, w)'),
-    'body_rates': (3, 'rad/s', 'angular velocity in body axes (p, q, r)'),
-    'thrust': (1, 'N', 'lowest trim thrust delta_T'),
-    'cavitator_angle': (1, 'rad', 'cavitator deflection delta_N'),
-    'fin_angles': (4, 'rad', 'fin deflections delta_F1..delta_F4'),
+    **TRIM_INPUTS,
     'fin_immersion': (4, 'm', 'immersed span of each fin (S23: >= 0)'),
     'cavity_clearance': (1, 'm', 'R_veh - r_c at the afterbody (S22: <= 0)'),
     'planing_depth': (1, 'm', 'planing immersion depth h_p'),
