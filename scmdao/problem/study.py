@@ -481,9 +481,12 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     """
     import copy
 
+    comm = MPI.COMM_WORLD if MPI and MPI.COMM_WORLD.size > 1 else None
+    rank = comm.rank if comm is not None else 0
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    if n2_dir is not None:
+    if rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+    if n2_dir is not None and rank == 0:
         write_n2(build_problem(case, model_options=opts, driver=False), n2_dir, case.name)
     rows, start = [], dict(case.design)
     # tightest limit first: each optimum is then a feasible start for the next, looser, limit
@@ -495,6 +498,9 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         point.name = f'{case.name}_tmax_{tmax:g}'
         sub = out / f'tmax_{tmax:g}'
         s = run_study(point, sub, quiet=quiet, n2_dir=None, opts=opts)
+        if comm is not None:
+            # under MPI rank 0 has the summary; every rank starts the next point from it
+            s = comm.bcast(s, root=0)
         ok = bool(s['success'])
         rows.append(
             {
@@ -535,6 +541,8 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
             )
     order = {t: i for i, t in enumerate(case.sweep)}
     rows.sort(key=lambda q: order[q['max_time_s']])
+    if rank != 0:
+        return rows
     (out / 'sweep.json').write_text(json.dumps(rows, indent=2))
     lines = [
         f'# {case.name}: optimal range against the maneuver time limit',
