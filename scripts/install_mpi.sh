@@ -6,7 +6,7 @@
 #   scripts/install_mpi.sh [VENV]        (default .venv)
 #
 # PETSc has no binary wheel on PyPI: the first run builds petsc and petsc4py from source (about
-# 10 minutes on 2 cores) into a wheel cache, $SCMDAO_WHEEL_CACHE (default ~/.cache/scmdao/wheels);
+# 12 minutes on 2 cores) into a wheel cache, $SCMDAO_WHEEL_CACHE (default ~/.cache/scmdao/wheels);
 # every later run, in any checkout, installs those wheels in seconds. The build needs a C
 # compiler and BLAS/LAPACK (Debian: libopenblas-dev liblapack-dev, installed here if missing
 # and run as root). PETSc must be built with the MPI that mpi4py uses: a PETSc configured
@@ -39,7 +39,7 @@ fi
 mkdir -p "$WHEELS"
 PY=$("$VENV/bin/python" -c 'import sys; print(f"cp{sys.version_info[0]}{sys.version_info[1]}")')
 if ! ls "$WHEELS"/petsc-$PETSC_VERSION-*.whl "$WHEELS"/petsc4py-$PETSC_VERSION-$PY-*.whl >/dev/null 2>&1; then
-    echo "install_mpi: building PETSc $PETSC_VERSION and petsc4py against mpich (once; about 10 min)"
+    echo "install_mpi: building PETSc $PETSC_VERSION and petsc4py against mpich (once; about 12 min)"
     start=$(date +%s)
     PATH="$VENV/bin:$PATH" MPICC="$VENV/bin/mpicc" \
         "$PIP" wheel -q --no-cache-dir --find-links "$WHEELS" -w "$WHEELS" petsc4py==$PETSC_VERSION
