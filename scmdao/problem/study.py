@@ -307,7 +307,7 @@ def write_n2(prob, n2_dir, name):
     Returns
     -------
     Path
-        The file written.
+        The file written (under MPI: by the problem's rank 0; call it on every rank).
     """
     target = Path(n2_dir) / f'{name}.html'
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -394,8 +394,8 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         devnull = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
         prob.driver.add_recorder(ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
     prob.final_setup()
-    if n2_dir is not None and rank == 0:
-        write_n2(prob, n2_dir, case.name)
+    if n2_dir is not None:
+        write_n2(prob, n2_dir, case.name)  # on every rank: om.n2 gathers, its root writes
     t0 = time.perf_counter()
     error = None
     try:
@@ -486,7 +486,8 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     out = Path(out_dir)
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
-    if n2_dir is not None and rank == 0:
+    if n2_dir is not None:
+        # collective under MPI (setup, and om.n2's gathering): every rank calls, rank 0 writes
         write_n2(build_problem(case, model_options=opts, driver=False), n2_dir, case.name)
     rows, start = [], dict(case.design)
     # tightest limit first: each optimum is then a feasible start for the next, looser, limit
