@@ -127,3 +127,10 @@ def test_two_rank_random_search_equals_serial_search(tmp_path):
         assert any(n.startswith('search') for n in names)
     # read together, the per-rank files hold exactly the serial run's cases, in its order
     assert _recorded(tmp_path / 'mpi.sql') == _recorded(tmp_path / 'serial.sql')
+
+
+def test_two_rank_n2_of_a_model_on_both_ranks(tmp_path):
+    """om.n2 gathers over the model's ranks: every rank calls it, rank 0 writes (no deadlock)."""
+    p = mpirun(['n2', '--map', 'cases/b_active.toml', '--out', str(tmp_path)], timeout=300)
+    assert (tmp_path / 'b_active_map.html').stat().st_size > 100_000
+    assert 'wrote' in p.stdout
