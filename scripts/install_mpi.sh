@@ -28,7 +28,10 @@ need_blas() {
 if command -v dpkg >/dev/null && need_blas; then
     if [ "$(id -u)" = 0 ]; then
         echo "install_mpi: installing libopenblas-dev liblapack-dev (PETSc needs BLAS/LAPACK)"
-        apt-get install -y -q libopenblas-dev liblapack-dev >/dev/null
+        apt-get install -y -q libopenblas-dev liblapack-dev >/dev/null 2>&1 || {
+            apt-get update -q >/dev/null  # a machine without package lists yet
+            apt-get install -y -q libopenblas-dev liblapack-dev >/dev/null
+        }
     else
         echo "install_mpi: PETSc needs BLAS/LAPACK: sudo apt-get install libopenblas-dev liblapack-dev" >&2
         exit 1
