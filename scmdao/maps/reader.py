@@ -9,12 +9,10 @@ as the serial one. Nothing else is read: the grid, the map variables and the T_m
 all in the recorded cases.
 """
 
-import re
-
 import numpy as np
 import openmdao.api as om
 
-from scmdao.core.recording import recorder_files
+from scmdao.core.recording import case_iteration, recorder_files
 from scmdao.geometry.design import DESIGN_VARIABLES
 
 #: Where each map point's failed analysis is named in its message, and what it is called.
@@ -35,9 +33,6 @@ _GRID_FIELDS = {
 }
 
 
-map_files = recorder_files
-
-
 #: The grid arrays of `read_map` that hold solver values (what a serial and a parallel map of
 #: the same grid must agree on).
 COMPARED_FIELDS = (
@@ -49,13 +44,6 @@ COMPARED_FIELDS = (
     'planing_margin',
     'turn_thrust',
 )
-
-
-def _sample_number(name):
-    m = re.search(r'\|(\d+)$', name)
-    if m is None:
-        raise ValueError(f'case {name!r} is not a map point (no |<sample> suffix)')
-    return int(m.group(1))
 
 
 def _reason(msg):
@@ -73,7 +61,7 @@ def _failure_kind(reason):
 def is_map_recording(path):
     """True if the recorder file (or its per-rank files) holds the cases of a map."""
     try:
-        f = map_files(path)[0]
+        f = recorder_files(path)[0]
         cases = om.CaseReader(str(f)).list_cases('driver', recurse=False, out_stream=None)
     except (OSError, ValueError, KeyError):
         return False
@@ -100,12 +88,14 @@ def read_map(path):
         all constraints with T_mocp <= T_max[k]), ``failures`` (list of dicts: sample, i, j,
         kind, reason), ``n_files`` and ``files``.
     """
-    files = map_files(path)
+    files = recorder_files(path)
     points = {}
     for f in files:
         reader = om.CaseReader(str(f))
         for cname in reader.list_cases('driver', recurse=False, out_stream=None):
-            k = _sample_number(cname)
+            k = case_iteration(cname)
+            if k < 0:
+                raise ValueError(f'case {cname!r} in {f} is not a map point (no |<sample> suffix)')
             if k in points:
                 raise ValueError(f'sample {k} recorded twice ({cname}) in {files}')
             points[k] = reader.get_case(cname)

@@ -26,14 +26,6 @@ _STAGE_COLORS = ['#4c72b0', '#55a868', '#8172b3', '#ccb974', '#64b5cd', '#937860
 _LINESTYLES = ['-', '--', '-.', ':']
 
 
-def _driver_cases(cases_sql):
-    """The driver cases of a serial or MPI recording in recording order."""
-    return driver_cases(cases_sql)
-
-
-_stage = case_stage
-
-
 def _entries(meta, key, size):
     """A bound of the metadata as a float array of ``size`` (NaN where there is none)."""
     v = meta.get(key)
@@ -96,7 +88,7 @@ def history_data(cases_sql):
         (a failed case's design variables are those of the attempted point; its outputs are
         not); ``design_names`` label -> design-variable name.
     """
-    cr, cases = _driver_cases(cases_sql)
+    cr, cases = driver_cases(cases_sql)
     pm = cr.problem_metadata
     variables = pm.get('variables', {})
     n = len(cases)
@@ -106,7 +98,7 @@ def history_data(cases_sql):
         'iteration': np.arange(n),
         'counter': np.array([c.counter for c in cases]),
         'names': [c.name for c in cases],
-        'stages': [_stage(c.name) for c in cases],
+        'stages': [case_stage(c.name) for c in cases],
         'success': success,
         'failed': failed,
         'n_failed': int(failed.size),
@@ -506,7 +498,7 @@ def plot_configuration(cases_sql, path=None):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    cr, cases = _driver_cases(cases_sql)
+    cr, cases = driver_cases(cases_sql)
     case = _optimal_case(cases)
     opt, source = _case_design(case)
     nom = {k: float(v) for k, v in nominal_design().items()}
