@@ -94,9 +94,10 @@ def _run(args):
         from scmdao.problem.study import run_sweep
 
         rows = run_sweep(case, out, quiet=args.quiet, n2_dir=args.n2_dir)
-        from openmdao.utils.mpi import MPI
+        from scmdao.core.parallel import world_comm
 
-        if MPI and MPI.COMM_WORLD.rank != 0:
+        world = world_comm()
+        if world is not None and world.rank != 0:
             return 0 if any(r['success'] for r in rows) else 1
         print((Path(out) / 'sweep.md').read_text())
         print(f'wrote {out}/sweep.json, {out}/sweep.md and one directory per T_max')

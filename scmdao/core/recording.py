@@ -47,6 +47,32 @@ def recorder_files(path):
     return ranks
 
 
+def new_recording_dir(out, comm=None, clear=True):
+    """
+    Make the output directory of a run and remove the recorder files of an earlier run.
+
+    Stale files would be read with the new ones (a serial ``cases.sql`` is preferred to per-rank
+    files, and per-rank files of another rank count are merged). Under MPI rank 0 does it and
+    every rank waits for it.
+
+    Parameters
+    ----------
+    out : Path
+        The directory.
+    comm : MPI.Comm or None
+        The run's communicator (None: serial).
+    clear : bool
+        Remove ``out/cases.sql*`` (not for a resumed run, which renames the old file itself).
+    """
+    if comm is None or comm.rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        if clear:
+            for old in out.glob('cases.sql*'):
+                old.unlink()
+    if comm is not None:
+        comm.barrier()
+
+
 def case_stage(case_name):
     """Stage prefix of a case name: 'search_rank0:RandomRestart_SLSQP|7' -> 'search'."""
     m = re.match(r'^(.*?)_?rank\d+:', case_name)

@@ -268,7 +268,7 @@ def plot_feasible_map(data, path=None):
     )
 
 
-def write_map_plots(cases_sql, out_dir=None):
+def write_map_plots(cases_sql, out_dir=None, data=None):
     """
     Make the three map plots from a map's recorder file(s).
 
@@ -278,6 +278,8 @@ def write_map_plots(cases_sql, out_dir=None):
         ``DIR/cases.sql`` of a map (or the stem of its per-rank files).
     out_dir : str or Path or None
         Where to write (default: beside the recorder file).
+    data : dict or None
+        `read_map` of ``cases_sql``, if the caller has read it already (it is not read again).
 
     Returns
     -------
@@ -285,7 +287,8 @@ def write_map_plots(cases_sql, out_dir=None):
         The PNG files written.
     """
     plt = _pyplot()
-    data = read_map(cases_sql)
+    if data is None:
+        data = read_map(cases_sql)
     out = Path(out_dir) if out_dir is not None else Path(cases_sql).parent
     out.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
-from openmdao.utils.mpi import MPI
 
+from scmdao.core.parallel import world_comm
+from scmdao.core.recording import new_recording_dir
 from scmdao.maps.model import build_map_problem, map_grid
 from scmdao.maps.plots import write_map_plots
 from scmdao.maps.reader import best_points, read_map
@@ -156,18 +157,13 @@ def run_map(
     dict or None
         The summary (on rank 0; None on the other ranks).
     """
-    comm = MPI.COMM_WORLD if MPI else None
+    comm = world_comm()
     rank = comm.rank if comm is not None else 0
-    parallel = comm is not None and comm.size > 1
+    parallel = comm is not None
     xs, ys = map_grid(case, x_name, y_name, *grid, x_range=x_range, y_range=y_range)
     out = Path(out_dir or Path('out') / f'{case.name}_map')
     cases_sql = out / 'cases.sql'
-    if rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
-        for old in out.glob('cases.sql*'):
-            old.unlink()
-    if parallel:
-        comm.barrier()
+    new_recording_dir(out, comm)
     prob = build_map_problem(
         case,
         x_name,
@@ -203,5 +199,5 @@ def run_map(
         recorder_files=[Path(f).name for f in data['files']],
     )
     (out / 'map.json').write_text(json.dumps(summary, indent=1))
-    summary['plots'] = [str(p) for p in write_map_plots(cases_sql, out)]
+    summary['plots'] = [str(p) for p in write_map_plots(cases_sql, out, data=data)]
     return summary

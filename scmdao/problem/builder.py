@@ -10,7 +10,6 @@ design variables, with the trim residuals as equality constraints, as in the ref
 
 import numpy as np
 import openmdao.api as om
-from openmdao.utils.mpi import MPI
 
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.core.options import (
@@ -18,6 +17,7 @@ from scmdao.core.options import (
     declare_load_factor,
     declare_model_options,
 )
+from scmdao.core.parallel import world_comm
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
@@ -194,11 +194,12 @@ def build_problem(
         The set-up problem (``final_setup`` done), with the start design and trims loaded.
     """
     env = case.environment
-    parallel = bool(MPI) and MPI.COMM_WORLD.size > 1
+    world = world_comm()
+    parallel = world is not None
     if parallel and driver and case.driver['name'] != 'RandomRestart':
         raise CaseError(
             f'driver.name = {case.driver["name"]!r} runs one optimization, which does not '
-            f'spread over {MPI.COMM_WORLD.size} MPI processes; run it without mpiexec, or use '
+            f'spread over {world.size} MPI processes; run it without mpiexec, or use '
             f"'RandomRestart', whose search spreads its samples over the processes"
         )
     prob = om.Problem(name=name or case.name, reports=reports)

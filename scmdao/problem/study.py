@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
-from openmdao.utils.mpi import MPI
 
-from scmdao.core.recording import recorder_files
+from scmdao.core.parallel import world_comm
+from scmdao.core.recording import new_recording_dir, recorder_files
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
 from scmdao.geometry.mass import mass_properties
@@ -368,20 +368,13 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     dict or None
         The summary (also written to ``summary.json``); None on MPI ranks other than 0.
     """
-    comm = MPI.COMM_WORLD if MPI else None
-    parallel = comm is not None and comm.size > 1
+    comm = world_comm()
+    parallel = comm is not None
     rank = comm.rank if parallel else 0
     if parallel and resume:
         raise ValueError('--resume is for serial runs; run the resumed study without mpiexec')
     out = Path(out_dir)
-    if rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
-        if not resume:
-            # stale recorder files of an earlier run (serial or MPI) would be read with these
-            for old in out.glob('cases.sql*'):
-                old.unlink()
-    if parallel:
-        comm.barrier()
+    new_recording_dir(out, comm, clear=not resume)
     prob = build_problem(case, model_options=opts, driver=True, recorder=None)
     resumed = _resume_into(prob, out) if resume else None
     prob.driver.add_recorder(om.SqliteRecorder(str(out / 'cases.sql')))
@@ -481,7 +474,7 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
     """
     import copy
 
-    comm = MPI.COMM_WORLD if MPI and MPI.COMM_WORLD.size > 1 else None
+    comm = world_comm()
     rank = comm.rank if comm is not None else 0
     out = Path(out_dir)
     if rank == 0:
