@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scmdao.maps.reader import best_points, read_map
+from scmdao.maps.reader import best_point, best_points, read_map
 
 _FAIL_MARKERS = {
     'level trim failed': ('x', 'k', 'no level trim within the control limits'),
@@ -126,18 +126,16 @@ def plot_range_map(data, path=None):
         )
         ax.plot([], [], ' ', label='hatched: configurationally infeasible')
     _boundaries(ax, data, X, Y)
-    feas = data['config_feasible']
-    if feas.any():
-        r = np.where(feas, data['range'], -np.inf)
-        i, j = np.unravel_index(np.argmax(r), r.shape)
+    b = best_point(data, data['config_feasible'])
+    if b:
         ax.plot(
-            X[j],
-            Y[i],
+            X[b['j']],
+            Y[b['i']],
             'w*',
             ms=15,
             mec='k',
             ls='none',
-            label=f'best feasible point: D = {data["range"][i, j]:.0f} m',
+            label=f'best feasible point: D = {b["range"]:.0f} m',
         )
     _failures(ax, data, X, Y, kinds=['level trim failed', 'analysis failed'])
     return _finish(fig, ax, xl, yl, 'Straight level flight: range and configurational limits', path)

@@ -181,6 +181,36 @@ def read_map(path):
     return out
 
 
+def best_point(data, mask):
+    """
+    The point of largest range among the grid points where ``mask`` holds.
+
+    Parameters
+    ----------
+    data : dict
+        Output of `read_map`.
+    mask : ndarray of bool
+        Shape (ny, nx).
+
+    Returns
+    -------
+    dict or None
+        ``i``, ``j``, the two map variables, ``range``, ``maneuver_time``; None if no point.
+    """
+    if not mask.any():
+        return None
+    r = np.where(mask, data['range'], -np.inf)
+    i, j = np.unravel_index(np.argmax(r), r.shape)
+    return {
+        'i': int(i),
+        'j': int(j),
+        data['x_name']: float(data['x'][j]),
+        data['y_name']: float(data['y'][i]),
+        'range': float(data['range'][i, j]),
+        'maneuver_time': float(data['maneuver_time'][i, j]),
+    }
+
+
 def best_points(data):
     """
     The best recorded points: the unconstrained optimum and the best point for each T_max.
@@ -197,25 +227,11 @@ def best_points(data):
         maneuver's; ``by_max_time``: for each T_max, the point of largest range that meets all.
         Each is ``None`` or a dict with ``x``, ``y``, ``range``, ``maneuver_time``, ``i``, ``j``.
     """
-
-    def best(mask):
-        if not mask.any():
-            return None
-        r = np.where(mask, data['range'], -np.inf)
-        i, j = np.unravel_index(np.argmax(r), r.shape)
-        return {
-            'i': int(i),
-            'j': int(j),
-            data['x_name']: float(data['x'][j]),
-            data['y_name']: float(data['y'][i]),
-            'range': float(data['range'][i, j]),
-            'maneuver_time': float(data['maneuver_time'][i, j]),
-        }
-
     base = data['config_feasible'] & data['turn_feasible']
     return {
-        'unconstrained': best(base),
+        'unconstrained': best_point(data, base),
         'by_max_time': {
-            float(t): best(data['feasible'][..., k]) for k, t in enumerate(data['max_time'])
+            float(t): best_point(data, data['feasible'][..., k])
+            for k, t in enumerate(data['max_time'])
         },
     }
