@@ -21,7 +21,8 @@ def result_to_dict(result):
     dict
         ``success``, ``status``, ``time_s``, ``iterations``, ``solve_time_s``, ``t_s`` (node
         times), ``states`` and ``controls`` (name -> {units, values}; controls are per interval),
-        ``path_t_s`` and ``margins`` (name -> values at the path points), the trim residual norms
+        ``path_t_s`` and ``margins`` (name -> values at the path points), ``limits`` (each
+        documented limit, the extreme value reached and its multiplier), the trim residual norms
         and ``sensitivity`` (dT/dp, s per SI unit).
     """
     r = result
@@ -52,6 +53,7 @@ def result_to_dict(result):
         'end_controls': {k: float(v) for k, v in r.end_controls.items()},
         'path_t_s': r.path_t.tolist(),
         'margins': {k: np.asarray(v).tolist() for k, v in r.margins.items()},
+        'limits': r.limits,
         'trim_residual_norm': {'start': r.trim_residual_norm[0], 'end': r.trim_residual_norm[1]},
         'sensitivity': r.sensitivity,
     }

@@ -23,16 +23,15 @@ import numpy as np
 
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
 from scmdao.dynamics.eom import implicit
-from scmdao.dynamics.loads import loads
-from scmdao.dynamics.states import CONTROL_NAMES, N_CONTROLS, N_STATES, STATE_NAMES
+from scmdao.dynamics.states import CONTROL_NAMES, N_CONTROLS, N_STATES, STATE_INDEX, STATE_NAMES
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
+from scmdao.maneuver.path import path_constraints, path_values, violation
 from scmdao.trim.residuals import trim_residuals
 
 #: Parameters of the maneuver NLP, in order.
 PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS, 'heading_change')
-_N_PATH = 9  # per point: 4 fin immersions, clearance, planing margin, incidence, sideslip, speed
 
 _Y_SCALE = np.array([100, 100, 1, 1, 1, 1, 100, 10, 10, 1, 1, 1], dtype=float)
 _U_SCALE = np.array([1e4, 0.1, 0.1, 0.1, 0.1, 0.1])
@@ -46,6 +45,22 @@ _TRIM_SCALE = np.array([1e3] * 6 + [10.0] * 3 + [0.1] * 3 + [10.0])
 #: tiny penalty picks the smoothest of the near-optimal controls. It moves T* by about 4e-6
 #: relative on the nominal vehicle (docs/model.md, "Maneuver").
 CONTROL_SMOOTHING = 1e-5
+
+
+def _state_limits(limits):
+    """Magnitude bounds of the states (symmetric): state name -> bound."""
+    return {
+        'z': limits.depth_excursion,
+        'roll': limits.max_roll,
+        'pitch': 1.2,  # away from the Euler-angle singularity at 90 deg; never active
+        'yaw': 2 * np.pi,
+        'u': 400.0,
+        'v': 60.0,
+        'w': 60.0,
+        'p': limits.max_roll_rate,
+        'q': limits.max_turn_rate,
+        'r': limits.max_turn_rate,
+    }
 
 
 class ManeuverError(RuntimeError):
@@ -100,9 +115,15 @@ class ManeuverResult:
         The NLP parameters of the solve (design and heading change).
     path_violation, node_violation : float
         Worst violation (>= 0; 0 when all hold) of the path constraints at the path points
-        (where they are imposed) and at the nodes; lengths in m, incidences as tangents.
+        (where they are imposed) and at the nodes, in the units of `maneuver.path`.
     iterations_total : int
         IPOPT iterations over every start tried.
+    limits : dict
+        Every documented limit with the extreme value reached and its multiplier
+        (`ManeuverNLP.limit_activity`): which limits bind.
+    margins_by_row : ndarray
+        Values of the path constraints (rows in `scmdao.maneuver.path.path_constraints` order)
+        at the path points, physical units.
     """
 
     success: bool
@@ -127,6 +148,8 @@ class ManeuverResult:
     path_violation: float = 0.0
     node_violation: float = 0.0
     iterations_total: int = 0
+    margins_by_row: np.ndarray = field(repr=False, default=None)
+    limits: dict = field(repr=False, default=None)
 
     def min_margin(self):
         """Worst path-constraint margin (m; >= 0 when every path constraint holds)."""
@@ -203,16 +226,11 @@ class ManeuverNLP:
             [ca.vertcat(*[res[k] / _RES_SCALE[k] for k in range(N_STATES)])],
         )
         yn = ca.SX.sym('y', N_STATES)
-        ld = loads(veh, [yn[k] for k in range(N_STATES)], [0.0] * N_CONTROLS)
-        path = ca.vertcat(
-            *ld['fin_immersion'],
-            ld['cavity_clearance'],
-            ld['planing_depth'] - limits.planing_depth_ratio * veh.radius,
-            yn[8] / yn[6],  # tan of the body incidence at the nose, w / u
-            yn[7] / yn[6],  # tan of the body sideslip at the nose, v / u
-            ca.sqrt(yn[6] ** 2 + yn[7] ** 2 + yn[8] ** 2) / speed - 1.0,  # relative speed change
-        )
-        self._f_path = ca.Function('path', [yn, p], [path, ld['planing_depth']])
+        self.path = path_constraints(limits)
+        self._path_ref = np.array([c.ref for c in self.path])
+        path, depth = path_values(veh, [yn[k] for k in range(N_STATES)], speed, limits)
+        path = ca.vertcat(*path)
+        self._f_path = ca.Function('path', [yn, p], [path, depth])
 
         ys = ca.reshape(x[: self._ny], N_STATES, n + 1) * _Y_SCALE[:, None]
         us = ca.reshape(x[self._ny : self._ny + self._nu], N_CONTROLS, n) * _U_SCALE[:, None]
@@ -236,44 +254,31 @@ class ManeuverNLP:
         self.path_at_nodes = bool(path_at_nodes)
         points = self._path_points(ys, n)
         self._n_points = len(points)
-        g += [self._f_path(pt, p)[0] * 100.0 for pt in points]
+        # each path row is value / ref, and so are its bounds (maneuver/path.py)
+        g += [self._f_path(pt, p)[0] / self._path_ref for pt in points]
         g += [trim_g(ys[:, 0], u_start, 0.0), trim_g(ys[:, n], u_end, chi), ys[5, n] - chi]
         g = ca.vertcat(*g)
-        self._g_path = slice(N_STATES * n, N_STATES * n + _N_PATH * self._n_points)
+        n_path = len(self.path)
+        self._g_path = slice(N_STATES * n, N_STATES * n + n_path * self._n_points)
         self._g_trim = slice(self._g_path.stop, self._g_path.stop + 24)
         self._lbg = np.zeros(g.shape[0])
         self._ubg = np.zeros(g.shape[0])
-        tan_a = np.tan(limits.max_incidence)
-        dv = limits.speed_band
-        lower = [0.0] * 4 + [-np.inf] * 2 + [-tan_a] * 2 + [-dv]
-        upper = [np.inf] * 4 + [0.0] * 2 + [tan_a] * 2 + [dv]
+        lower = np.array([c.lower for c in self.path]) / self._path_ref
+        upper = np.array([c.upper for c in self.path]) / self._path_ref
         self._lbg[self._g_path] = np.tile(lower, self._n_points)
         self._ubg[self._g_path] = np.tile(upper, self._n_points)
 
         lo_u, hi_u = limits.controls.bounds()
-        yhi = np.array(
-            [
-                np.inf,
-                np.inf,
-                limits.depth_excursion,
-                limits.max_roll,
-                1.2,
-                2 * np.pi,
-                400.0,
-                60.0,
-                60.0,
-                limits.max_roll_rate,
-                limits.max_turn_rate,
-                limits.max_turn_rate,
-            ]
-        )
+        yhi = np.full(N_STATES, np.inf)
+        for name, value in _state_limits(limits).items():
+            yhi[STATE_INDEX[name]] = value
         ylo = -yhi
-        ylo[6] = 1.0
+        ylo[STATE_INDEX['u']] = 1.0
         ylo, yhi = np.tile(ylo[:, None], (1, n + 1)), np.tile(yhi[:, None], (1, n + 1))
         # start at the origin with zero roll and heading; end wings level
-        for k in (0, 1, 2, 3, 5):
-            ylo[k, 0] = yhi[k, 0] = 0.0
-        ylo[3, n] = yhi[3, n] = 0.0
+        for k in ('x', 'y', 'z', 'roll', 'yaw'):
+            ylo[STATE_INDEX[k], 0] = yhi[STATE_INDEX[k], 0] = 0.0
+        ylo[STATE_INDEX['roll'], n] = yhi[STATE_INDEX['roll'], n] = 0.0
         lbx = np.concatenate(
             [
                 (ylo / _Y_SCALE[:, None]).ravel(order='F'),
@@ -474,6 +479,98 @@ class ManeuverNLP:
         st = solver.stats()
         return self._result(sol, st, p, wall)
 
+    def limit_activity(self, result):
+        """
+        Each documented limit, the extreme value reached, and the multiplier where it binds.
+
+        Parameters
+        ----------
+        result : ManeuverResult
+            A solution of this NLP.
+
+        Returns
+        -------
+        dict
+            Limit name (a field of `ManeuverLimits` or `ControlLimits`, or a path constraint)
+            -> ``{'limit': documented value, 'extreme': value nearest to it, 'units': ...,
+            'multiplier': largest |multiplier| of the rows of that limit}``. The values are
+            physical (SI); a limit binds where ``extreme`` equals ``limit`` and the multiplier is
+            not zero.
+        """
+        n, lim = self.intervals, self.limits
+        x = result.vector
+        lam_x, lam_g = result.multipliers
+        ctl = lim.controls
+        y_rows = np.arange(self._ny).reshape((N_STATES, n + 1), order='F')
+        u_rows = np.concatenate(
+            [
+                np.arange(self._ny, self._ny + self._nu).reshape((N_CONTROLS, n), order='F'),
+                (self._ny + self._nu + np.arange(2 * N_CONTROLS)).reshape(
+                    (N_CONTROLS, 2), order='F'
+                ),
+            ],
+            axis=1,
+        )
+        bounds = {
+            'thrust_max': (u_rows[0], _U_SCALE[0], ctl.thrust_max, 'N'),
+            'cavitator_angle_max': (u_rows[1], _U_SCALE[1], ctl.cavitator_angle_max, 'rad'),
+            'fin_angle_max': (u_rows[2:6].ravel(), _U_SCALE[2], ctl.fin_angle_max, 'rad'),
+            'depth_excursion': (y_rows[STATE_INDEX['z']], _Y_SCALE[2], lim.depth_excursion, 'm'),
+            'max_roll': (y_rows[STATE_INDEX['roll'], 1:n], _Y_SCALE[3], lim.max_roll, 'rad'),
+            'max_roll_rate': (y_rows[STATE_INDEX['p']], _Y_SCALE[9], lim.max_roll_rate, 'rad/s'),
+            'max_turn_rate': (
+                y_rows[[STATE_INDEX['q'], STATE_INDEX['r']]].ravel(),
+                _Y_SCALE[10],
+                lim.max_turn_rate,
+                'rad/s',
+            ),
+        }
+        out = {}
+        for name, (rows, scale, value, units) in bounds.items():
+            v = np.abs(x[rows] * scale)
+            k = int(np.argmax(v))
+            near = np.abs(v - value) <= 1e-6 * max(1.0, value)
+            out[name] = {
+                'limit': float(value),
+                'extreme': float(v[k]),
+                'units': units,
+                'multiplier': float(np.abs(lam_x[rows][near]).max()) if near.any() else 0.0,
+            }
+        n_path = len(self.path)
+        g_rows = self._g_path.start + np.arange(n_path * self._n_points).reshape(
+            (self._n_points, n_path)
+        )
+        values = result.margins_by_row
+        groups = {
+            'fin_immersion': [0, 1, 2, 3],
+            'cavity_clearance': [4],
+            'planing_depth_ratio': [5],
+            'max_incidence': [6, 7],
+            'speed_band': [8],
+            'max_memory_rotation': [9],
+        }
+        for name, idx in groups.items():
+            cons = [self.path[i] for i in idx]
+            lo = np.array([c.lower for c in cons])[:, None]
+            hi = np.array([c.upper for c in cons])[:, None]
+            v = values[idx]
+            dist = np.minimum(v - lo, hi - v)  # >= 0 inside
+            j = np.unravel_index(int(np.argmin(dist)), dist.shape)
+            bound = hi[j[0], 0] if hi[j[0], 0] - v[j] <= v[j] - lo[j[0], 0] else lo[j[0], 0]
+            tol = 1e-6 * max(1.0, abs(bound)) if np.isfinite(bound) else 0.0
+            near = dist <= tol
+            rows = g_rows[:, idx].T
+            out[name] = {
+                'limit': float(bound),
+                'extreme': float(v[j]),
+                'units': cons[0].units,
+                'multiplier': float(np.abs(lam_g[rows[near]]).max()) if near.any() else 0.0,
+            }
+        rot = out['max_memory_rotation']  # the row is the square of the documented quantity
+        rot['limit'], rot['extreme'] = np.sqrt(rot['limit']), np.sqrt(max(rot['extreme'], 0.0))
+        rot['units'] = 'rad'
+        return out
+
     def _result(self, sol, st, p, wall):
         n = self.intervals
         x = np.asarray(sol['x']).ravel()
@@ -482,7 +579,7 @@ class ManeuverNLP:
         u = x[self._ny : off].reshape((N_CONTROLS, n), order='F') * _U_SCALE[:, None]
         tf = float(x[-1] * _T_SCALE)
         points = self._path_points(y, n)
-        path = np.zeros((_N_PATH, self._n_points))
+        path = np.zeros((len(self.path), self._n_points))
         depth = np.zeros(self._n_points)
         for i, pt in enumerate(points):
             pv, dv = self._f_path(pt, p)
@@ -492,23 +589,11 @@ class ManeuverNLP:
             [np.asarray(self._f_path(y[:, i], p)[0]).ravel() for i in range(n + 1)]
         )
         tr = np.asarray(self._f_trim_res(x, p)).ravel() * np.tile(_TRIM_SCALE[:12], 2)
-        tan_a = np.tan(self.limits.max_incidence)
-
-        def violation(v):
-            return float(
-                max(
-                    0.0,
-                    (-v[0:4]).max(),
-                    v[4:6].max(),
-                    (np.abs(v[6:8]) - tan_a).max(),
-                    (np.abs(v[8]) - self.limits.speed_band).max(),
-                )
-            )
 
         lam_p = np.asarray(sol['lam_p']).ravel() * _T_SCALE
         status = st['return_status']
         ok = status in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
-        return ManeuverResult(
+        result = ManeuverResult(
             success=bool(ok),
             status=status,
             time=tf,
@@ -524,25 +609,30 @@ class ManeuverNLP:
                 'fin_immersion': path[0:4],
                 'cavity_clearance': path[4],
                 'planing_margin': path[5],
-                'incidence': np.arctan(path[6]),
-                'sideslip': np.arctan(path[7]),
+                'incidence': path[6],
+                'sideslip': path[7],
                 'speed_change': path[8],
+                'memory_rotation': np.sqrt(np.maximum(path[9], 0.0)),
                 'planing_depth': depth,
             },
             trim_residual_norm=(float(np.linalg.norm(tr[:12])), float(np.linalg.norm(tr[12:]))),
             sensitivity={k: float(-lam_p[i]) for i, k in enumerate(PARAMETER_NAMES)},
             path_t=self.path_times(tf),
             parameters=np.asarray(p, dtype=float).copy(),
-            path_violation=violation(path),
-            node_violation=violation(node_path),
+            margins_by_row=path,
+            path_violation=violation(self.path, path),
+            node_violation=violation(self.path, node_path),
             node_margins={
                 'fin_immersion': node_path[0:4],
                 'cavity_clearance': node_path[4],
                 'planing_margin': node_path[5],
-                'incidence': np.arctan(node_path[6]),
-                'sideslip': np.arctan(node_path[7]),
+                'incidence': node_path[6],
+                'sideslip': node_path[7],
                 'speed_change': node_path[8],
+                'memory_rotation': np.sqrt(np.maximum(node_path[9], 0.0)),
             },
             vector=x,
             multipliers=(np.asarray(sol['lam_x']).ravel(), np.asarray(sol['lam_g']).ravel()),
         )
+        result.limits = self.limit_activity(result)
+        return result

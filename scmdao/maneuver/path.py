@@ -1,0 +1,155 @@
+"""
+The path constraints of the maneuver: one table of what they are, their units, scale and bounds.
+
+Each constraint is evaluated on a state y (the 12 states) as a physical quantity; the NLP row is
+that value divided by its reference ``ref``, and its bounds are the physical bounds divided by the
+same ``ref``. Rows and bounds are therefore scaled in this one place, and the limits in force are
+exactly the limits of `ManeuverLimits` (tests/test_maneuver_limits.py shows each active at its
+documented value).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scmdao.core import backend as bk
+from scmdao.dynamics.loads import loads
+from scmdao.dynamics.states import N_CONTROLS, STATE_INDEX
+
+
+@dataclass(frozen=True)
+class PathConstraint:
+    """
+    One path constraint of the maneuver.
+
+    Attributes
+    ----------
+    name : str
+        Name (the key in ``ManeuverResult.margins``).
+    units : str
+        Units of the physical value.
+    ref : float
+        Reference magnitude: the NLP row is value / ref (and so are its bounds).
+    lower, upper : float
+        Physical bounds of the value (-inf / inf where open).
+    desc : str
+        What it is.
+    """
+
+    name: str
+    units: str
+    ref: float
+    lower: float
+    upper: float
+    desc: str
+
+
+def path_constraints(limits):
+    """
+    The path constraints of a maneuver, in row order.
+
+    Parameters
+    ----------
+    limits : ManeuverLimits
+        The limits.
+
+    Returns
+    -------
+    tuple of PathConstraint
+        Four fin immersions, cavity clearance, planing margin, body incidence, sideslip, the
+        relative speed change and the (squared) rotation of the body axis over the cavity
+        memory time of the afterbody.
+    """
+    inc = limits.max_incidence
+    band = limits.speed_band
+    rows = [
+        PathConstraint(
+            f'fin_immersion_{i + 1}', 'm', 0.01, 0.0, np.inf, f'immersion of fin {i + 1} (S23)'
+        )
+        for i in range(4)
+    ]
+    rows += [
+        PathConstraint(
+            'cavity_clearance', 'm', 0.01, -np.inf, 0.0, 'R_veh - r_c at the afterbody (S22)'
+        ),
+        PathConstraint(
+            'planing_margin', 'm', 0.01, -np.inf, 0.0, 'h_p - 0.3 R_veh at the afterbody (S25)'
+        ),
+        PathConstraint(
+            'incidence', 'rad', 0.01, -inc, inc, 'body incidence at the nose, atan(w / u)'
+        ),
+        PathConstraint(
+            'sideslip', 'rad', 0.01, -inc, inc, 'body sideslip at the nose, atan(v / u)'
+        ),
+        PathConstraint('speed_change', '-', 0.01, -band, band, 'relative speed change |v| / V - 1'),
+        PathConstraint(
+            'memory_rotation_squared',
+            'rad^2',
+            limits.max_memory_rotation**2,
+            -np.inf,
+            limits.max_memory_rotation**2,
+            'square of the rotation of the body axis over the memory time of the afterbody '
+            'section, (q^2 + r^2) (x_a / |v|)^2',
+        ),
+    ]
+    return tuple(rows)
+
+
+def path_values(vehicle, state, speed, limits):
+    """
+    The physical values of the path constraints at one state (floats or CasADi symbols).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    state : sequence
+        The 12 states.
+    speed : float or expression
+        Design speed V (m/s).
+    limits : ManeuverLimits
+        The limits (for the S25 ratio).
+
+    Returns
+    -------
+    tuple
+        ``(values, planing_depth)``: the values in `path_constraints` order, and h_p (m).
+    """
+    ld = loads(vehicle, state, [0.0] * N_CONTROLS)
+    u, v, w = (state[STATE_INDEX[k]] for k in ('u', 'v', 'w'))
+    q, r = state[STATE_INDEX['q']], state[STATE_INDEX['r']]
+    # memory time of the afterbody section, tau_a = x_a / |v|: the body axis turns by
+    # |w_perp| tau_a while the cavity there keeps the position it was formed at
+    tau_a_sq = vehicle.afterbody_x**2 / (u * u + v * v + w * w)
+    values = [
+        *ld['fin_immersion'],
+        ld['cavity_clearance'],
+        ld['planing_depth'] - limits.planing_depth_ratio * vehicle.radius,
+        bk.atan2(w, u),
+        bk.atan2(v, u),
+        bk.sqrt(u * u + v * v + w * w) / speed - 1.0,
+        (q * q + r * r) * tau_a_sq,
+    ]
+    return values, ld['planing_depth']
+
+
+def violation(constraints, values):
+    """
+    Worst violation of the path constraints (0 when all hold), in their physical units.
+
+    Parameters
+    ----------
+    constraints : sequence of PathConstraint
+        The table.
+    values : ndarray
+        Values, shape (len(constraints), n_points).
+
+    Returns
+    -------
+    float
+        max over rows and points of max(lower - value, value - upper, 0).
+    """
+    v = np.asarray(values, dtype=float)
+    lo = np.array([c.lower for c in constraints])[:, None]
+    hi = np.array([c.upper for c in constraints])[:, None]
+    return float(max(0.0, np.max(lo - v), np.max(v - hi)))
