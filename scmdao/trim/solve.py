@@ -32,6 +32,18 @@ PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS)
 #: Ratio of the largest allowed planing depth to the fuselage radius (S25).
 PLANING_DEPTH_RATIO = 0.3
 
+#: Deterministic starts of the lowest-thrust trim, as (thrust (N), pitch (rad), cavitator
+#: deflection (rad), lifting-fin deflection (rad)): the default wings-level guess, a high-thrust
+#: guess near the cavitator limit, and nose-down and nose-up guesses with more fin lift (the
+#: fin-supported and the planing branches; docs/model.md, "Trim"). `trim` solves from every one
+#: and keeps the lowest-thrust feasible trim, so the result depends on the design alone.
+TRIM_STARTS = (
+    (1.0e4, 0.0, 0.03, 0.01),
+    (2.0e4, 0.0, 0.06, 0.01),
+    (1.5e4, -0.005, 0.02, 0.05),
+    (2.5e4, 0.005, 0.0, 0.1),
+)
+
 _X_SCALE = np.array([1, 1, 1, 100, 1, 1, 1, 1, 1, 1e4, 1, 1, 1, 1, 1], dtype=float)
 _RES_SCALE = np.array([1e3] * 6 + [100.0] * 3 + [1.0] * 3 + [100.0])
 
@@ -206,6 +218,7 @@ def trim(
     constrained=True,
     raise_on_failure=True,
     fallback=True,
+    multistart=True,
 ):
     """
     Find the lowest-thrust trim of a design in level flight or in a level turn.
@@ -225,7 +238,8 @@ def trim(
     limits : ControlLimits
         Control bounds.
     guess : array_like or None
-        Starting point of the 15 trim unknowns.
+        A starting point of the 15 trim unknowns, tried first (and, with ``multistart``, in
+        addition to the deterministic starts).
     constrained : bool
         Impose the configurational constraints S22, S23, S25 (default). With False only the
         residuals and the control limits are imposed, and ``success`` then means a converged
@@ -234,9 +248,13 @@ def trim(
         Raise `TrimError` when no feasible trim is found (default); otherwise return the
         result with ``success=False``.
     fallback : bool
-        If the solve from the start point fails, try again along two deterministic paths
-        (default): for a constrained trim, from the unconstrained one; for a turn, by
-        continuation in the load factor from level flight (n = 1 to n in four steps).
+        If no start succeeds, try again along two deterministic paths (default): for a
+        constrained trim, from the unconstrained one; for a turn, by continuation in the load
+        factor from level flight (n = 1 to n in four steps).
+    multistart : bool
+        Solve from every start of `TRIM_STARTS` (and ``guess``) and keep the lowest-thrust
+        successful trim (default), so that the result depends on the design alone; with False
+        only from ``guess`` (or the first start).
 
     Returns
     -------
@@ -250,10 +268,39 @@ def trim(
     if not np.isfinite(load_factor) or load_factor < 1.0:
         raise ValueError(f'load_factor = {load_factor} must be a number >= 1')
     omega = float(turn_rate(speed, load_factor, env.gravity))
-    solver, lbg, ubg, lbx, ubx = _trim_nlp(env, opts, limits, bool(constrained))
-    z0 = initial_guess(speed, omega=omega) if guess is None else np.asarray(guess, float)
+    starts = [] if guess is None else [np.asarray(guess, float)]
+    if multistart or guess is None:
+        for thrust, pitch, cav, fin in TRIM_STARTS if multistart else TRIM_STARTS[:1]:
+            z = initial_guess(speed, thrust=thrust, omega=omega)
+            z[1], z[10], z[12], z[14] = pitch, cav, fin, -fin
+            starts.append(z)
+    args = (d, p, speed, load_factor, omega, env, opts, limits, bool(constrained))
+    results = [_solve(*args, z0) for z0 in starts]
+    good = [r for r in results if r.success]
+    if good:
+        return min(good, key=lambda r: r.thrust)
+    if fallback:
+        again = _fallback(d, speed, load_factor, env, opts, limits, starts[0], constrained)
+        if again is not None:
+            return again
+    result = results[0]
+    if raise_on_failure:
+        worst = {k: round(v, 6) for k, v in result.constraints.items()}
+        raise TrimError(
+            f'no feasible trim for V = {speed} m/s, n = {load_factor} from {len(starts)} '
+            f'start(s): IPOPT status {result.status!r}, residual norm '
+            f'{result.residual_norm:.3e}, constraints {worst} (fin immersions must be >= 0, '
+            f'cavity_clearance and planing_margin <= 0); design {dict(d.as_dict())}'
+        )
+    return result
+
+
+def _solve(d, p, speed, load_factor, omega, env, opts, limits, constrained, z0):
+    """One IPOPT solve of the trim NLP from z0, as a `TrimResult`."""
+    solver, lbg, ubg, lbx, ubx = _trim_nlp(env, opts, limits, constrained)
     pp = np.concatenate([p, [speed, omega]])
-    sol = solver(x0=z0 / _X_SCALE, p=pp, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
+    x0 = np.clip(z0 / _X_SCALE, lbx, ubx)
+    sol = solver(x0=x0, p=pp, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
     stats = solver.stats()
     z = np.asarray(sol['x']).ravel() * _X_SCALE
     veh = Vehicle(d.as_dict(), env=env, opts=opts)
@@ -268,11 +315,7 @@ def trim(
     )
     resnorm = float(np.linalg.norm(res))
     ok = bool(stats['success']) and (feasible or not constrained) and resnorm < 1e-6
-    if not ok and fallback:
-        again = _fallback(d, speed, load_factor, env, opts, limits, z0, constrained)
-        if again is not None:
-            return again
-    result = TrimResult(
+    return TrimResult(
         success=ok,
         status=stats['return_status'],
         speed=speed,
@@ -282,17 +325,9 @@ def trim(
         residual_norm=resnorm,
         constraints=cons,
         iterations=int(stats['iter_count']),
+        feasible=feasible,
         vector=z,
     )
-    if not ok and raise_on_failure:
-        worst = {k: round(v, 6) for k, v in cons.items()}
-        raise TrimError(
-            f'no feasible trim for V = {speed} m/s, n = {load_factor}: IPOPT status '
-            f'{stats["return_status"]!r}, residual norm {resnorm:.3e}, constraints {worst} '
-            f'(fin immersions must be >= 0, cavity_clearance and planing_margin <= 0); '
-            f'design {dict(d.as_dict())}'
-        )
-    return result
 
 
 def _fallback(d, speed, load_factor, env, opts, limits, z0, constrained):
@@ -310,6 +345,7 @@ def _fallback(d, speed, load_factor, env, opts, limits, z0, constrained):
             constrained=con,
             raise_on_failure=False,
             fallback=False,
+            multistart=False,
         )
 
     starts = []
