@@ -21,9 +21,12 @@ class ControlLimits:
         Largest fin deflection magnitude (rad).
     """
 
-    thrust_max: float = 25000.0
-    #: calibrated on the nominal 40 deg turn in 4.99 s (docs/model.md, "Calibration")
-    cavitator_angle_max: float = 0.06434039524733504
+    #: leaves room for the reference's reduced-set optima (1.45 x the nominal 18.3 kN in level
+    #: trim) to turn at n = 2 (+35 %) and maneuver: docs/model.md, section 3.5
+    thrust_max: float = 40000.0
+    #: calibrated on the reference's A1 turn, 1.11 x the nominal time (docs/model.md, section 5;
+    #: scmdao.maneuver.calibration)
+    cavitator_angle_max: float = 0.10167059720337086
     fin_angle_max: float = np.deg2rad(15.0)
 
     def __post_init__(self):

@@ -27,6 +27,11 @@ class ManeuverLimits:
         Largest roll rate magnitude |p| (rad/s).
     max_turn_rate : float
         Largest pitch and yaw rate magnitudes |q|, |r| (rad/s).
+    max_memory_rotation : float
+        Largest rotation of the body axis over the cavity memory time of the afterbody,
+        sqrt(q^2 + r^2) x_a / |v| (rad): the cavity section at the afterbody formed x_a / |v|
+        ago and stays where it formed, so this bounds how far the turning body moves across its
+        own cavity (the expansion parameter of the cavity memory; calibrated, docs/model.md).
     max_incidence : float
         Largest body incidence atan(w/u) and sideslip atan(v/u) at the nose (rad): the body
         must stay aligned with the cavity it is running in.
@@ -44,6 +49,7 @@ class ManeuverLimits:
     max_roll_rate: float = 3.0
     max_turn_rate: float = 1.0
     max_incidence: float = 0.01
+    max_memory_rotation: float = 0.0069001422
     max_time: float = 60.0
     min_time: float = 0.2
 
