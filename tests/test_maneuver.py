@@ -23,7 +23,7 @@ def test_nominal_figure_and_exact_trims(nominal):
     r = nominal
     assert r.success
     # SPEC section 10: the nominal vehicle turns 40 deg at 78 m/s in 4.99 s (calibrated: the
-    # cavitator deflection limit, docs/model.md), within 2 %
+    # memory-rotation limit, docs/model.md section 5), within 2 %
     assert r.time == pytest.approx(4.99, rel=0.02)
     # start and end are exact level trims of the same model
     assert r.trim_residual_norm[0] < 1e-8
@@ -95,10 +95,14 @@ def test_component_partials_match_central_fd(values):
     assert prob.get_val('maneuver_time')[0] > 0.0
 
 
-def test_turn_trim_needs_the_cavitator(nominal):
-    # the calibrated limit leaves the cavitator little margin above its level-trim deflection
+def test_nominal_turn_uses_the_cavitator_to_its_limit(nominal):
+    # the cavitator balances the tail fins' moment in the turn (docs/model.md section 13): it
+    # reaches its calibrated limit, well above its level-trim deflection
     level = trim()
-    assert DEFAULT_LIMITS.cavitator_angle_max > level.cavitator_angle
+    assert DEFAULT_LIMITS.cavitator_angle_max > 2.0 * level.cavitator_angle
+    assert np.abs(nominal.controls['cavitator_angle']).max() == pytest.approx(
+        DEFAULT_LIMITS.cavitator_angle_max, rel=1e-6
+    )
 
 
 def test_grid_convergence_reduced(nominal):

@@ -1,0 +1,109 @@
+"""
+Every documented maneuver limit is the limit in force.
+
+For each limit of `ManeuverLimits` and `ControlLimits`, and each path constraint, a maneuver in
+which it binds shows it active at its documented value (to 1e-6 relative) with a non-zero
+multiplier; the margins that `maneuver()` reports are measured against the same values.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from scmdao.cavity.environment import Environment
+from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
+from scmdao.maneuver.path import path_constraints
+from scmdao.maneuver.solve import maneuver, maneuver_nlp
+
+N = 20  # the limits do not depend on the grid; 20 intervals keep each solve short
+LIM = DEFAULT_MANEUVER_LIMITS
+
+#: limit -> (changed limits, design changes, environment) of a maneuver in which it binds; the
+#: documented value is the one of the changed limits.
+BINDING = {
+    'thrust_max': (replace(LIM, controls=replace(LIM.controls, thrust_max=19500.0)), {}, None),
+    'cavitator_angle_max': (
+        replace(LIM, controls=replace(LIM.controls, cavitator_angle_max=0.055)),
+        {},
+        None,
+    ),
+    'fin_angle_max': (
+        replace(LIM, controls=replace(LIM.controls, fin_angle_max=0.03)),
+        {},
+        None,
+    ),
+    'depth_excursion': (replace(LIM, depth_excursion=0.02), {}, None),
+    'max_roll': (replace(LIM, max_roll=0.4), {}, None),
+    'max_roll_rate': (replace(LIM, max_roll_rate=0.3), {}, None),
+    'max_turn_rate': (replace(LIM, max_turn_rate=0.08), {}, None),
+    'max_incidence': (replace(LIM, max_incidence=0.002), {}, None),
+    'speed_band': (replace(LIM, speed_band=0.002), {}, None),
+    # at 1 m depth the cavity clears the afterbody by 3 mm: the turn planes, here to 0.05 R_veh
+    'planing_depth_ratio': (replace(LIM, planing_depth_ratio=0.05), {}, Environment(depth=1.0)),
+    # at 1 m depth the cavity clears the afterbody by 3 mm at the design speed; with thrust
+    # for little more than level flight the turn must slow down, and the cavity shrinks with it
+    'cavity_clearance': (
+        replace(LIM, controls=replace(LIM.controls, thrust_max=19700.0)),
+        {},
+        Environment(depth=1.0),
+    ),
+    'fin_immersion': (LIM, {'fin_span': 0.075}, None),  # short fins: the top one surfaces
+    'max_memory_rotation': (LIM, {}, None),  # binds on the nominal turn (calibrated)
+}
+
+
+def _solve(limits, design, env):
+    kw = {} if env is None else {'env': env}
+    r = maneuver(design or None, intervals=N, limits=limits, **kw)
+    return r, maneuver_nlp(N, limits=limits, **kw).limit_activity(r)
+
+
+@pytest.mark.parametrize('name', sorted(BINDING))
+def test_limit_binds_at_its_documented_value(name):
+    limits, design, env = BINDING[name]
+    r, act = _solve(limits, design, env)
+    assert r.success
+    a = act[name]
+    # to 1e-6 relative; a zero bound (a length) to 0.1 micrometre
+    assert a['extreme'] == pytest.approx(a['limit'], rel=1e-6, abs=1e-7), a
+    assert a['multiplier'] > 1e-6, a
+    # the documented value: the field of the limits, or the path constraint's bound
+    documented = {
+        'thrust_max': limits.controls.thrust_max,
+        'cavitator_angle_max': limits.controls.cavitator_angle_max,
+        'fin_angle_max': limits.controls.fin_angle_max,
+        'cavity_clearance': 0.0,
+        'fin_immersion': 0.0,
+        'planing_depth_ratio': 0.0,
+    }.get(name, getattr(limits, name, None))
+    assert abs(a['limit']) == pytest.approx(documented, abs=1e-12)  # either side of a +- limit
+    # no limit is exceeded anywhere (the reported margins use the same table)
+    assert r.path_violation < 1e-7
+
+
+def test_reported_margins_use_the_limits_in_force():
+    limits, design, env = BINDING['max_incidence']
+    r, _ = _solve(limits, design, env)
+    inc = np.concatenate([r.margins['incidence'], r.margins['sideslip']])
+    assert np.abs(inc).max() == pytest.approx(limits.max_incidence, rel=1e-6)
+    assert np.abs(r.margins['speed_change']).max() <= limits.speed_band + 1e-9
+    # the planing margin is h_p - ratio * R_veh, as documented
+    rad = 0.1
+    assert np.allclose(
+        r.margins['planing_margin'], r.margins['planing_depth'] - limits.planing_depth_ratio * rad
+    )
+
+
+def test_path_rows_and_bounds_scaled_together():
+    # one reference per row, applied to the value and to both bounds: the physical bounds in
+    # force are exactly the documented ones
+    nlp = maneuver_nlp(N)
+    rows = path_constraints(LIM)
+    k = nlp._g_path.start
+    for i, c in enumerate(rows):
+        assert np.isclose(nlp._lbg[k + i] * c.ref, c.lower, rtol=1e-12, atol=0.0)
+        assert np.isclose(nlp._ubg[k + i] * c.ref, c.upper, rtol=1e-12, atol=0.0)
+    assert {c.name for c in rows} >= {'incidence', 'sideslip', 'speed_change'}
+    inc = [c for c in rows if c.name == 'incidence'][0]
+    assert inc.upper == LIM.max_incidence
