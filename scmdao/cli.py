@@ -8,6 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from scmdao.core.errors import InputError
+from scmdao.core.interrupt import RunInterrupted
+
 
 def _info(args):
     from scmdao.api import loads, mass_properties, nominal_design, trim, vehicle_from_design
@@ -56,8 +59,11 @@ def _info(args):
 
 def _trim(args):
     from scmdao.api import load_case, trim
+    from scmdao.core.errors import writable_file
 
     case = load_case(args.case)
+    if args.json:
+        writable_file('--json', args.json)
     r = trim(
         case.design,
         speed=args.speed,
@@ -93,6 +99,12 @@ def _run(args):
     if case.sweep is not None:
         from scmdao.problem.study import run_sweep
 
+        if args.resume:
+            raise InputError(
+                f'--resume: case {case.name!r} is a sweep; allowed: --resume of a single '
+                f'study (resume one point with scmdao run on a case of that T_max)'
+            )
+
         rows = run_sweep(case, out, quiet=args.quiet, n2_dir=args.n2_dir)
         from scmdao.core.parallel import world_comm
 
@@ -102,13 +114,7 @@ def _run(args):
         print((Path(out) / 'sweep.md').read_text())
         print(f'wrote {out}/sweep.json, {out}/sweep.md and one directory per T_max')
         return 0 if any(r['success'] for r in rows) else 1
-    try:
-        s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir, resume=args.resume)
-    except ValueError as err:
-        if not args.resume:
-            raise
-        print(f'scmdao: cannot resume: {err}', file=sys.stderr)
-        return 2
+    s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir, resume=args.resume)
     if s is None:  # an MPI rank other than 0: rank 0 reports
         return 0
     report = Path(out) / 'report.md'
@@ -127,55 +133,24 @@ def _run(args):
     return 0 if s['success'] else 1
 
 
-def _floats(text, option):
-    try:
-        vals = [float(v) for v in text.split(',') if v.strip()]
-    except ValueError:
-        raise SystemExit(
-            f'{option} {text!r} must be comma-separated numbers, e.g. 5.5,4.5'
-        ) from None
-    return vals
-
-
 def _map(args):
     from scmdao.api import load_case
-    from scmdao.maps.model import MapError
     from scmdao.maps.run import run_map
 
     case = load_case(args.case)
-    try:
-        nx, ny = (int(v) for v in args.grid.lower().split('x'))
-    except ValueError:
-        print(f'scmdao: --grid {args.grid!r} must be NxM, e.g. 21x21', file=sys.stderr)
-        return 2
-    tmax = _floats(args.tmax, '--tmax') if args.tmax else None
-    ranges = {}
-    for key in ('x_range', 'y_range'):
-        text = getattr(args, key)
-        if text is not None:
-            vals = _floats(text, f'--{key.replace("_", "-")}')
-            if len(vals) != 2:
-                print(
-                    f'scmdao: --{key.replace("_", "-")} {text!r} must be LOWER,UPPER',
-                    file=sys.stderr,
-                )
-                return 2
-            ranges[key] = tuple(vals)
-    try:
-        s = run_map(
-            case,
-            grid=(nx, ny),
-            x_name=args.x,
-            y_name=args.y,
-            max_times=tmax,
-            out_dir=args.out,
-            quiet=args.quiet,
-            procs_per_model=args.procs_per_model,
-            **ranges,
-        )
-    except MapError as err:
-        print(f'scmdao: {err}', file=sys.stderr)
-        return 2
+    nx, ny = args.grid
+    ranges = {k: getattr(args, k) for k in ('x_range', 'y_range') if getattr(args, k) is not None}
+    s = run_map(
+        case,
+        grid=(nx, ny),
+        x_name=args.x,
+        y_name=args.y,
+        max_times=args.tmax,
+        out_dir=args.out,
+        quiet=args.quiet,
+        procs_per_model=args.procs_per_model,
+        **ranges,
+    )
     if s is None:  # an MPI rank other than 0
         return 0
     feas = ', '.join(f'{n} for T_max = {t} s' for t, n in s['n_feasible'].items())
@@ -201,65 +176,86 @@ def _map(args):
 
 def _maneuver(args):
     from scmdao.api import load_case, maneuver
+    from scmdao.core.errors import writable_dir
+    from scmdao.core.interrupt import interruptible
+    from scmdao.core.lock import locked
     from scmdao.maneuver.io import plot_maneuver, save_result
 
     case = load_case(args.case)
     man = case.maneuver or {}
     heading = args.heading if args.heading is not None else man.get('heading_change_deg', 40.0)
-    intervals = args.intervals or man.get('intervals', 40)
-    out = Path(args.out or os.path.join('out', f'{case.name}_maneuver'))
-    out.mkdir(parents=True, exist_ok=True)
-    r = maneuver(
-        case.design,
-        heading_change_deg=heading,
-        intervals=intervals,
-        env=case.environment,
-        raise_on_failure=False,
-    )
-    save_result(r, out / 'maneuver.json')
-    plot_maneuver(
-        r,
-        out / 'maneuver.png',
-        title=f'{case.name}: {heading:g} deg heading change, T = {r.time:.3f} s ({r.status})',
-    )
-    print(
-        f'{case.name}: {heading:g} deg heading change at V = {case.design["speed"]} m/s in '
-        f'T = {r.time:.4f} s; IPOPT {r.status}, {r.iterations} iterations, '
-        f'{r.solve_time:.1f} s; trim residuals {r.trim_residual_norm[0]:.1e} (start), '
-        f'{r.trim_residual_norm[1]:.1e} (end); worst path margin {r.min_margin() * 1000:.3f} mm'
-    )
-    print(f'wrote {out}/maneuver.json and {out}/maneuver.png')
-    return 0 if r.success else 1
+    intervals = args.intervals if args.intervals is not None else man.get('intervals', 40)
+    out = writable_dir('--out', args.out or os.path.join('out', f'{case.name}_maneuver'))
+    with locked(out), interruptible():
+        r = maneuver(
+            case.design,
+            heading_change_deg=heading,
+            intervals=intervals,
+            env=case.environment,
+            raise_on_failure=False,
+        )
+        save_result(r, out / 'maneuver.json')
+        plot_maneuver(
+            r,
+            out / 'maneuver.png',
+            title=f'{case.name}: {heading:g} deg heading change, T = {r.time:.3f} s ({r.status})',
+        )
+        print(
+            f'{case.name}: {heading:g} deg heading change at V = {case.design["speed"]} m/s in '
+            f'T = {r.time:.4f} s; IPOPT {r.status}, {r.iterations} iterations, '
+            f'{r.solve_time:.1f} s; trim residuals {r.trim_residual_norm[0]:.1e} (start), '
+            f'{r.trim_residual_norm[1]:.1e} (end); worst path margin {r.min_margin() * 1000:.3f} mm'
+        )
+        print(f'wrote {out}/maneuver.json and {out}/maneuver.png')
+        return 0 if r.success else 1
 
 
 def _plot(args):
+    from scmdao.core.errors import writable_dir
+    from scmdao.core.recording import KINDS, check_recorder
     from scmdao.maps.plots import write_map_plots
     from scmdao.maps.reader import is_map_recording
     from scmdao.problem.plots import write_plots
 
     cases_sql = Path(args.cases_sql)
-    if is_map_recording(cases_sql):
-        for path in write_map_plots(cases_sql, args.out):
-            print(path)
-        return 0
-    from scmdao.core.recording import recorder_files
-
-    try:
-        recorder_files(cases_sql)
-    except FileNotFoundError as err:
-        print(f'scmdao: {err}', file=sys.stderr)
-        return 2
-    for path in write_plots(cases_sql, args.out):
+    info = check_recorder(cases_sql, 'plot', kind=KINDS)
+    if args.out is not None:
+        writable_dir('--out', args.out)
+    kind = info.get('kind')
+    if kind is None:  # recorded without identity: by an older scmdao, or by another program
+        kind = 'map' if is_map_recording(cases_sql) else _legacy_study(cases_sql)
+    paths = (
+        write_map_plots(cases_sql, args.out) if kind == 'map' else write_plots(cases_sql, args.out)
+    )
+    for path in paths:
         print(path)
     return 0
 
 
+def _legacy_study(cases_sql):
+    """'study' if a recorder without identity holds scmdao's variables, else refuse it."""
+    from scmdao.core.recording import driver_cases
+    from scmdao.geometry.design import DESIGN_VARIABLES
+
+    _, cases = driver_cases(cases_sql)
+    first = cases[0]
+    names = set(first.outputs) | set(first.inputs)
+    if 'range' not in names or not any(n in names for n in DESIGN_VARIABLES):
+        raise InputError(
+            f'plot {str(cases_sql)!r} holds the cases of another problem (no range nor design '
+            f"variables of scmdao's model); allowed: a recorder of scmdao run or scmdao map"
+        )
+    return 'study'
+
+
 def _n2(args):
     from scmdao.api import build_problem, load_case
+    from scmdao.core.errors import writable_dir
     from scmdao.problem.study import write_n2
 
-    for path in args.cases:
-        case = load_case(path)
+    cases = [load_case(path) for path in args.cases]  # every case checked before any is built
+    writable_dir('--out', args.out)
+    for case in cases:
         if args.map:
             from scmdao.maps.model import build_map_problem, map_grid
 
@@ -270,6 +266,110 @@ def _n2(args):
         else:
             print(f'wrote {write_n2(build_problem(case), args.out, case.name)}')
     return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, ``scmdao: <what is wrong>``, exit code 2."""
+
+    def error(self, message):
+        """Print the error as one line and exit with status 2."""
+        print(f'{self.prog}: {message}', file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _fail(err):
+    """Print an input error as one line and return exit status 2."""
+    text = ' '.join(str(err).split())
+    print(f'scmdao: {text}', file=sys.stderr)
+    return 2
+
+
+def _float(option, text):
+    from scmdao.core.errors import number
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{option} {text!r} must be a number') from None
+    try:
+        return number(option, v)
+    except InputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _positive(option):
+    def parse(text):
+        v = _float(option, text)
+        if v <= 0.0:
+            raise argparse.ArgumentTypeError(f'{option} {text!r} must be a number > 0')
+        return v
+
+    return parse
+
+
+def _at_least(option, minimum):
+    def parse(text):
+        v = _float(option, text)
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f'{option} {text!r} must be a number >= {minimum:g}')
+        return v
+
+    return parse
+
+
+def _int_at_least(option, minimum):
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f'{option} {text!r} must be an integer >= {minimum}'
+            ) from None
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f'{option} {text!r} must be an integer >= {minimum}')
+        return v
+
+    return parse
+
+
+def _grid(text):
+    try:
+        nx, ny = (int(v) for v in text.lower().split('x'))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f'--grid {text!r} must be NxM with integers >= 2, e.g. 21x21'
+        ) from None
+    if nx < 2 or ny < 2:
+        raise argparse.ArgumentTypeError(f'--grid {text!r} must be NxM with integers >= 2')
+    return nx, ny
+
+
+def _float_list(option, text, example):
+    parts = text.split(',')
+    if not text.strip() or any(not p.strip() for p in parts):
+        raise argparse.ArgumentTypeError(
+            f'{option} {text!r} must be comma-separated numbers, e.g. {example}'
+        )
+    return [_float(option, p) for p in parts]
+
+
+def _times(text):
+    vals = _float_list('--tmax', text, '5.5,4.5')
+    if any(v <= 0.0 for v in vals):
+        raise argparse.ArgumentTypeError(f'--tmax {text!r}: every time must be > 0 s')
+    return vals
+
+
+def _range(option):
+    def parse(text):
+        vals = _float_list(option, text, '0.03,0.09')
+        if len(vals) != 2 or not vals[0] < vals[1]:
+            raise argparse.ArgumentTypeError(
+                f'{option} {text!r} must be LOWER,UPPER with LOWER < UPPER'
+            )
+        return tuple(vals)
+
+    return parse
 
 
 def main(argv=None):
@@ -287,20 +387,38 @@ def main(argv=None):
         Exit status.
     """
     os.environ.setdefault('OPENMDAO_REPORTS', '0')
-    parser = argparse.ArgumentParser(
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument(
+        '--debug', action='store_true', help='show the traceback of an error (for bug reports)'
+    )
+    parser = _Parser(
         prog='scmdao',
         description='Configuration optimization of a supercavitating vehicle with OpenMDAO.',
+        epilog='exit status: 0 ok, 1 optimization failed or infeasible, 2 bad input, '
+        '130/143 interrupted (SIGINT/SIGTERM)',
+        parents=[common],
     )
-    sub = parser.add_subparsers(dest='command', required=True)
-    p = sub.add_parser('info', help='nominal vehicle: mass properties, cavity, trim and loads')
+    sub = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
+    p = sub.add_parser(
+        'info', help='nominal vehicle: mass properties, cavity, trim and loads', parents=[common]
+    )
     p.set_defaults(func=_info)
-    p = sub.add_parser('trim', help="lowest-thrust trim of a case's start design")
+    p = sub.add_parser('trim', parents=[common], help="lowest-thrust trim of a case's start design")
     p.add_argument('case', help='case file (TOML)')
-    p.add_argument('--speed', type=float, default=None, help="speed (m/s); default the case's")
-    p.add_argument('--load-factor', type=float, default=1.0, help='load factor of a level turn')
+    p.add_argument(
+        '--speed', type=_positive('--speed'), default=None, help="speed (m/s); default the case's"
+    )
+    p.add_argument(
+        '--load-factor',
+        type=_at_least('--load-factor', 1.0),
+        default=1.0,
+        help='load factor of a level turn (>= 1)',
+    )
     p.add_argument('--json', default=None, help='also write the trim to this JSON file')
     p.set_defaults(func=_trim)
-    p = sub.add_parser('run', help='run a study: driver, recorder, summary, report, N2')
+    p = sub.add_parser(
+        'run', parents=[common], help='run a study: driver, recorder, summary, report, N2'
+    )
     p.add_argument('case', help='case file (TOML)')
     p.add_argument('--out', default=None, help='output directory (default out/<case>)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
@@ -314,35 +432,63 @@ def main(argv=None):
     p.set_defaults(func=_run)
     p = sub.add_parser(
         'map',
+        parents=[common],
         help='design-space map over two design variables: range, T_mocp, feasible regions '
         '(in parallel under mpiexec)',
     )
     p.add_argument('case', help='case file (TOML)')
-    p.add_argument('--grid', default='21x21', help='NxM grid (default 21x21)')
+    p.add_argument('--grid', type=_grid, default=(21, 21), help='NxM grid (default 21x21)')
     p.add_argument('--x', default='cavitator_diameter', help='first map variable (d_c)')
     p.add_argument('--y', default='speed', help='second map variable (V)')
     p.add_argument(
-        '--tmax', default=None, help="T_max limits (s), comma-separated; default the case's"
+        '--tmax',
+        type=_times,
+        default=None,
+        help="T_max limits (s), comma-separated; default the case's",
     )
-    p.add_argument('--x-range', default=None, help="LOWER,UPPER of x (default the case's bounds)")
-    p.add_argument('--y-range', default=None, help="LOWER,UPPER of y (default the case's bounds)")
+    p.add_argument(
+        '--x-range',
+        type=_range('--x-range'),
+        default=None,
+        help="LOWER,UPPER of x (default the case's bounds)",
+    )
+    p.add_argument(
+        '--y-range',
+        type=_range('--y-range'),
+        default=None,
+        help="LOWER,UPPER of y (default the case's bounds)",
+    )
     p.add_argument('--out', default=None, help='output directory (default out/<case>_map)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
     p.add_argument(
         '--procs-per-model',
-        type=int,
+        type=_int_at_least('--procs-per-model', 1),
         default=1,
         help='MPI ranks per model copy (the points are spread over size / this copies)',
     )
     p.set_defaults(func=_map)
-    p = sub.add_parser('maneuver', help="minimum-time heading change of a case's start design")
+    p = sub.add_parser(
+        'maneuver', parents=[common], help="minimum-time heading change of a case's start design"
+    )
     p.add_argument('case', help='case file (TOML)')
-    p.add_argument('--heading', type=float, default=None, help='heading change (deg), default 40')
-    p.add_argument('--intervals', type=int, default=None, help='grid intervals (default 40)')
+    p.add_argument(
+        '--heading',
+        type=_positive('--heading'),
+        default=None,
+        help='heading change (deg, > 0), default 40',
+    )
+    p.add_argument(
+        '--intervals',
+        type=_int_at_least('--intervals', 4),
+        default=None,
+        help='grid intervals (>= 4, default 40)',
+    )
     p.add_argument('--out', default=None, help='output directory (default out/<case>_maneuver)')
     p.set_defaults(func=_maneuver)
     p = sub.add_parser(
-        'plot', help="plots of a recorder file: a study's history and configuration, or a map's"
+        'plot',
+        parents=[common],
+        help="plots of a recorder file: a study's history and configuration, or a map's",
     )
     p.add_argument(
         'cases_sql',
@@ -353,7 +499,9 @@ def main(argv=None):
         '--out', default=None, help='output directory (default: that of the recorder file)'
     )
     p.set_defaults(func=_plot)
-    p = sub.add_parser('n2', help='write the N2 diagrams of cases (default n2_diagrams/)')
+    p = sub.add_parser(
+        'n2', parents=[common], help='write the N2 diagrams of cases (default n2_diagrams/)'
+    )
     p.add_argument('cases', nargs='+', help='case files (TOML)')
     p.add_argument('--out', default='n2_diagrams', help='output directory')
     p.add_argument(
@@ -361,13 +509,28 @@ def main(argv=None):
     )
     p.set_defaults(func=_n2)
     args = parser.parse_args(argv)
-    from scmdao.problem.case import CaseError
-
     try:
         return args.func(args)
-    except CaseError as err:
-        print(f'scmdao: error in case: {err}', file=sys.stderr)
-        return 2
+    except InputError as err:
+        if args.debug:
+            raise
+        return _fail(err)
+    except OSError as err:  # an output path that could not be written after all
+        if args.debug:
+            raise
+        where = f': {err.filename!r}' if err.filename else ''
+        return _fail(f'cannot write{where}: {err.strerror or err}')
+    except RunInterrupted as err:
+        out = getattr(err, 'out_dir', None)
+        more = (
+            f'; every recorded case is kept in {out}, its summary.json says interrupted'
+            if out is not None
+            else ''
+        )
+        print(f'scmdao: {err}{more}', file=sys.stderr)
+        if args.debug:
+            raise
+        return err.exit_code
 
 
 if __name__ == '__main__':

@@ -47,7 +47,7 @@ def recorder_files(path):
     return ranks
 
 
-def new_recording_dir(out, comm=None, clear=True):
+def new_recording_dir(out, comm=None, clear=True, stale=()):
     """
     Make the output directory of a run and remove the recorder files of an earlier run.
 
@@ -62,13 +62,20 @@ def new_recording_dir(out, comm=None, clear=True):
     comm : MPI.Comm or None
         The run's communicator (None: serial).
     clear : bool
-        Remove ``out/cases.sql*`` (not for a resumed run, which renames the old file itself).
+        Remove ``out/cases.sql*`` (a resumed run renames the old file before).
+    stale : tuple of str
+        Other files of an earlier run to remove (``summary.json``, ...).
+
+    Call it only once the run has checked all its input and holds the directory's lock
+    (`scmdao.core.lock`): nothing is removed before.
     """
     if comm is None or comm.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         if clear:
             for old in out.glob('cases.sql*'):
                 old.unlink()
+        for name in stale:
+            (out / name).unlink(missing_ok=True)
     if comm is not None:
         comm.barrier()
 
@@ -120,3 +127,173 @@ def driver_cases(path):
     if not cases:
         raise ValueError(f'{path}: no driver cases recorded')
     return readers[0], cases
+
+
+#: The table of a recorder file that says what it holds (written by scmdao after set-up).
+IDENTITY_TABLE = 'scmdao_identity'
+#: The kinds of run that record: a study, one point of a sweep, a map.
+KINDS = ('study', 'sweep', 'map')
+
+
+def write_identity(path, kind, case):
+    """
+    Record what a recorder file holds: the kind of run, the case name and the hash of the case.
+
+    Parameters
+    ----------
+    path : str or Path
+        The recorder file (after the problem's ``final_setup``, which creates it).
+    kind : str
+        One of `KINDS`.
+    case : Case
+        The case run.
+    """
+    import sqlite3
+
+    from scmdao.problem.case import case_hash
+
+    rows = [('kind', kind), ('case', case.name), ('case_hash', case_hash(case))]
+    con = sqlite3.connect(str(path), timeout=30.0)
+    try:
+        with con:
+            con.execute(
+                f'CREATE TABLE IF NOT EXISTS {IDENTITY_TABLE} (key TEXT PRIMARY KEY, value TEXT)'
+            )
+            con.executemany(f'INSERT OR REPLACE INTO {IDENTITY_TABLE} VALUES (?, ?)', rows)
+    finally:
+        con.close()
+
+
+def stamp_recorders(out, comm, kind, case):
+    """
+    `write_identity` into the recorder file(s) of a run, after its ``final_setup``.
+
+    Parameters
+    ----------
+    out : Path
+        The run directory: ``out/cases.sql`` (serial) or ``out/cases.sql_<rank>`` (MPI; each rank
+        stamps its own file, if it records one).
+    comm : MPI.Comm or None
+        The run's communicator.
+    kind : str
+        One of `KINDS`.
+    case : Case
+        The case.
+    """
+    if comm is None:
+        write_identity(out / 'cases.sql', kind, case)
+        return
+    mine = out / f'cases.sql_{comm.rank}'
+    if mine.is_file():
+        write_identity(mine, kind, case)
+    comm.barrier()
+
+
+def read_identity(path, what='recorder file'):
+    """
+    What a recorder file holds, checking that it is one.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``DIR/cases.sql`` or the stem of per-rank files.
+    what : str
+        How to name the file in messages (``plot``, ``--resume``).
+
+    Returns
+    -------
+    dict
+        ``kind``, ``case`` and ``case_hash`` (empty for a file recorded without them: by an
+        older scmdao or by another program).
+
+    Raises
+    ------
+    InputError
+        If the file is missing, empty, corrupt, truncated or holds no OpenMDAO cases.
+    """
+    import sqlite3
+
+    from scmdao.core.errors import InputError
+
+    try:
+        files = recorder_files(path)
+    except FileNotFoundError as err:
+        raise InputError(f'{what}: {err}') from None
+    info = None
+    for f in files:
+        if f.is_dir():
+            raise InputError(f'{what} {str(f)!r} is a directory, not a recorder file')
+        if f.stat().st_size == 0:
+            raise InputError(f'{what} {str(f)!r} is empty; allowed: a recorder file (cases.sql)')
+        try:
+            con = sqlite3.connect(f'file:{f}?mode=ro', uri=True)
+            try:
+                tables = {r[0] for r in con.execute('SELECT name FROM sqlite_master')}
+                rows = (
+                    dict(con.execute(f'SELECT key, value FROM {IDENTITY_TABLE}'))
+                    if IDENTITY_TABLE in tables
+                    else {}
+                )
+                if 'driver_iterations' in tables:
+                    con.execute('SELECT COUNT(*) FROM driver_iterations').fetchone()
+            finally:
+                con.close()
+        except sqlite3.DatabaseError as err:
+            raise InputError(
+                f'{what} {str(f)!r} is not a readable recorder file (corrupt or truncated: '
+                f'{err}); allowed: an OpenMDAO SqliteRecorder file'
+            ) from None
+        if 'driver_iterations' not in tables:
+            raise InputError(
+                f'{what} {str(f)!r} holds no OpenMDAO driver cases; allowed: a recorder file '
+                f'(cases.sql) written by scmdao run or scmdao map'
+            )
+        info = info or rows
+    return info
+
+
+def check_recorder(path, what, kind=None, case=None):
+    """
+    Refuse a recorder file of another kind of run or of another case.
+
+    Parameters
+    ----------
+    path : str or Path
+        The recorder file.
+    what : str
+        ``plot`` or ``--resume``, for messages.
+    kind : tuple of str or None
+        The kinds allowed (None: any).
+    case : Case or None
+        The case the file must hold (same name and hash); None for any.
+
+    Returns
+    -------
+    dict
+        What `read_identity` returns.
+    """
+    from scmdao.core.errors import InputError
+    from scmdao.problem.case import case_hash
+
+    info = read_identity(path, what)
+    got = info.get('kind')
+    if kind is not None and got is not None and got not in kind:
+        raise InputError(
+            f'{what} {str(path)!r} holds a {got} of case {info.get("case")!r}; allowed: the '
+            f'recorder of a {" or ".join(kind)}'
+        )
+    if case is not None:
+        if not info:
+            raise InputError(
+                f'{what} {str(path)!r} does not record which case it holds (not written by '
+                f'this scmdao); allowed: a recorder of case {case.name!r}'
+            )
+        if info.get('case') != case.name or info.get('case_hash') != case_hash(case):
+            same = info.get('case') == case.name
+            raise InputError(
+                f'{what} {str(path)!r} holds case {info.get("case")!r}'
+                + (' as it was before an edit of its file' if same else '')
+                + f'; allowed: a recorder of case {case.name!r} as it is now '
+                f'(sha256 {case_hash(case)[:12]}, recorded {str(info.get("case_hash"))[:12]})'
+            )
+    return info

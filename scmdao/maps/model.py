@@ -13,6 +13,7 @@ values.
 import numpy as np
 import openmdao.api as om
 
+from scmdao.core.errors import InputError
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS, DESIGN_VARIABLES
 from scmdao.geometry.geometry_comp import GeometryMass
@@ -27,7 +28,7 @@ from scmdao.performance.breguet import BreguetRange
 DEFAULT_HEADING_CHANGE = 40.0
 
 
-class MapError(ValueError):
+class MapError(InputError):
     """A map request that cannot be evaluated; the message names the value and what is allowed."""
 
 

@@ -8,6 +8,7 @@ each rank records ``DIR/cases.sql_<rank>``, and rank 0 reads them together and w
 """
 
 import json
+import signal
 import sys
 import time
 from pathlib import Path
@@ -15,11 +16,15 @@ from pathlib import Path
 import numpy as np
 import openmdao.api as om
 
+from scmdao.core.errors import integer, number, writable_dir
+from scmdao.core.interrupt import RunInterrupted, interruptible
+from scmdao.core.lock import locked
 from scmdao.core.parallel import world_comm
-from scmdao.core.recording import new_recording_dir
-from scmdao.maps.model import build_map_problem, map_grid
+from scmdao.core.recording import new_recording_dir, stamp_recorders
+from scmdao.maps.model import MapError, build_map_problem, map_grid
 from scmdao.maps.plots import write_map_plots
 from scmdao.maps.reader import best_points, read_map
+from scmdao.problem.case import case_hash, check_case
 
 
 def _fmt_time(s):
@@ -157,13 +162,33 @@ def run_map(
     dict or None
         The summary (on rank 0; None on the other ranks).
     """
+    check_case(case)
     comm = world_comm()
+    xs, ys = map_grid(case, x_name, y_name, *grid, x_range=x_range, y_range=y_range)
+    if max_times is not None:
+        if isinstance(max_times, (str, bytes)) or not hasattr(max_times, '__len__'):
+            raise MapError(f'--tmax {max_times!r} must be a list of times > 0 s, e.g. 5.5,4.5')
+        if len(max_times) == 0:
+            raise MapError('--tmax is empty; allowed: times > 0 s, e.g. 5.5,4.5')
+        max_times = [number('--tmax', t, positive=True, error=MapError) for t in max_times]
+    procs_per_model = integer('--procs-per-model', procs_per_model, minimum=1, error=MapError)
+    if comm is not None and comm.size % procs_per_model:
+        raise MapError(
+            f'--procs-per-model {procs_per_model} must divide the number of MPI ranks ({comm.size})'
+        )
+    out = writable_dir('--out', out_dir or Path('out') / f'{case.name}_map')
+    with locked(out, comm), interruptible():
+        return _map_locked(
+            case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm
+        )
+
+
+def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm):
     rank = comm.rank if comm is not None else 0
     parallel = comm is not None
-    xs, ys = map_grid(case, x_name, y_name, *grid, x_range=x_range, y_range=y_range)
-    out = Path(out_dir or Path('out') / f'{case.name}_map')
     cases_sql = out / 'cases.sql'
-    new_recording_dir(out, comm)
+    # everything is checked and the run owns the directory: clear the earlier run's files
+    new_recording_dir(out, comm, stale=('summary.json', 'map.json'))
     prob = build_map_problem(
         case,
         x_name,
@@ -183,9 +208,41 @@ def run_map(
             flush=True,
         )
     t0 = time.perf_counter()
-    prob.run_driver()
-    prob.cleanup()
+    interrupted = None
+    try:
+        stamp_recorders(out, comm, 'map', case)
+        prob.run_driver()
+    except RunInterrupted as err:
+        interrupted = err
+    finally:
+        prob.cleanup()  # closes the recorder: every point recorded so far stays readable
     wall = time.perf_counter() - t0
+    if interrupted is not None:
+        if rank == 0:
+            n = 0
+            for f in out.glob('cases.sql*'):
+                if not f.name.endswith('_meta'):
+                    try:
+                        n += len(
+                            om.CaseReader(str(f)).list_cases(
+                                'driver', recurse=False, out_stream=None
+                            )
+                        )
+                    except Exception:  # a file the run had no time to fill
+                        pass
+            s = {
+                'case': case.name,
+                'status': 'interrupted',
+                'signal': signal.Signals(interrupted.signum).name,
+                'n_points': int(xs.size * ys.size),
+                'n_recorded_points': n,
+                'recorder': str(cases_sql),
+                'case_hash': case_hash(case),
+                'wall_s': wall,
+            }
+            (out / 'summary.json').write_text(json.dumps(s, indent=2))
+            interrupted.summary, interrupted.out_dir = s, out
+        raise interrupted
     if parallel:
         comm.barrier()
     if rank != 0:
@@ -194,6 +251,7 @@ def run_map(
     summary = map_summary(data)
     summary.update(
         case=case.name,
+        status='complete',
         wall_s=wall,
         n_ranks=comm.size if parallel else 1,
         recorder_files=[Path(f).name for f in data['files']],

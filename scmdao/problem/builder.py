@@ -26,7 +26,7 @@ from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import DEFAULT_INTERVALS
 from scmdao.performance.breguet import BreguetRange
-from scmdao.problem.case import CaseError
+from scmdao.problem.case import CaseError, check_case
 from scmdao.trim.residuals import initial_guess, turn_rate
 from scmdao.trim.solve import TrimError, trim
 from scmdao.trim.trim_comp import TRIM_INPUTS, Trim
@@ -192,7 +192,13 @@ def build_problem(
     -------
     om.Problem
         The set-up problem (``final_setup`` done), with the start design and trims loaded.
+
+    Raises
+    ------
+    CaseError
+        If the case (possibly edited after loading) has bad bounds or driver settings.
     """
+    check_case(case)
     env = case.environment
     world = world_comm()
     parallel = world is not None

@@ -6,12 +6,15 @@ constraints switched on, and the driver. Every error names the key at fault and 
 See ``cases/*.toml`` for examples and docs/cases.md for the full schema.
 """
 
+import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from scmdao.cavity.environment import Environment
+from scmdao.core.errors import InputError, integer, is_number, number
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 
 DRIVERS = ('SLSQP', 'RandomRestart')
@@ -47,21 +50,28 @@ _DRIVER_KEYS = {
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
 
-class CaseError(ValueError):
+class CaseError(InputError):
     """A malformed case file; the message names the key and what is allowed."""
 
 
+class CaseTypeError(CaseError, TypeError):
+    """A case value of the wrong type (a string or a list where a number is needed, ...)."""
+
+
 def _num(key, value, positive=False, minimum=None):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CaseError(f'{key} = {value!r} must be a number')
-    v = float(value)
-    if not math.isfinite(v):
-        raise CaseError(f'{key} = {v} must be finite')
-    if positive and v <= 0.0:
-        raise CaseError(f'{key} = {v} must be > 0')
-    if minimum is not None and v < minimum:
-        raise CaseError(f'{key} = {v} must be >= {minimum}')
-    return v
+    try:
+        return number(key, value, positive=positive, minimum=minimum, error=CaseError)
+    except TypeError as err:
+        raise CaseTypeError(str(err)) from None
+
+
+def _int(key, value, minimum, more=''):
+    try:
+        return integer(key, value, minimum=minimum, error=CaseError)
+    except TypeError:
+        raise CaseTypeError(f'{key} = {value!r} must be an integer >= {minimum}{more}') from None
+    except CaseError:
+        raise CaseError(f'{key} = {value!r} must be an integer >= {minimum}{more}') from None
 
 
 def _table(key, value):
@@ -81,8 +91,23 @@ def _pair(key, value):
         raise CaseError(f'{key} = {value!r} must be a [lower, upper] pair')
     lo, hi = _num(f'{key}[0]', value[0]), _num(f'{key}[1]', value[1])
     if lo > hi:
-        raise CaseError(f'{key}: lower {lo} > upper {hi}')
+        raise CaseError(f'{key}: lower {lo} > upper {hi}; allowed: lower <= upper')
     return lo, hi
+
+
+def _bounds(key, lo, hi, start=None):
+    """Bounds of a free design variable: lower < upper (an equal pair is refused), start inside."""
+    if lo > hi:
+        raise CaseError(f'design_variables.{key}: lower {lo} > upper {hi}; allowed: lower < upper')
+    if lo == hi:
+        raise CaseError(
+            f'design_variables.{key}: lower {lo} == upper {hi}; allowed: lower < upper (to fix '
+            f'{key}, remove it from [design_variables] and set design.{key} = {lo})'
+        )
+    if start is not None and not lo <= start <= hi:
+        raise CaseError(
+            f'design.{key} = {start} is outside its bounds [{lo}, {hi}] (design_variables.{key})'
+        )
 
 
 @dataclass
@@ -203,13 +228,7 @@ def case_from_dict(data, name='case', source=None):
                 raise CaseError(f'design_variables.{k}.{b} is missing')
         lo = _num(f'design_variables.{k}.lower', spec['lower'], positive=True)
         hi = _num(f'design_variables.{k}.upper', spec['upper'], positive=True)
-        if lo > hi:
-            raise CaseError(f'design_variables.{k}: lower {lo} > upper {hi}')
-        if not lo <= design[k] <= hi:
-            raise CaseError(
-                f'design.{k} = {design[k]} is outside its bounds [{lo}, {hi}] '
-                f'(design_variables.{k})'
-            )
+        _bounds(k, lo, hi, design[k])
         bounds[k] = (lo, hi)
     if not bounds:
         raise CaseError('[design_variables] must name at least one free design variable')
@@ -253,10 +272,7 @@ def case_from_dict(data, name='case', source=None):
             ),
         }
         if 'intervals' in m:
-            n = m['intervals']
-            if isinstance(n, bool) or not isinstance(n, int) or n < 4:
-                raise CaseError(f'constraints.maneuver.intervals = {n!r} must be an integer >= 4')
-            maneuver['intervals'] = n
+            maneuver['intervals'] = _int('constraints.maneuver.intervals', m['intervals'], 4)
 
     sweep = None
     if 'sweep' in data:
@@ -272,11 +288,9 @@ def case_from_dict(data, name='case', source=None):
     drv_t = _table('driver', data.get('driver', {}))
     _unknown('[driver]', drv_t, _DRIVER_KEYS)
     dname = drv_t.get('name', 'SLSQP')
-    if dname not in DRIVERS:
+    if not isinstance(dname, str) or dname not in DRIVERS:
         raise CaseError(f'driver.name = {dname!r} is not a known driver; allowed: {list(DRIVERS)}')
-    maxiter = drv_t.get('maxiter', 200)
-    if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:
-        raise CaseError(f'driver.maxiter = {maxiter!r} must be an integer >= 1')
+    maxiter = _int('driver.maxiter', drv_t.get('maxiter', 200), 1)
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
     ref = _num('driver.objective_ref', drv_t.get('objective_ref', 1.0e4), positive=True)
     drv = {'name': dname, 'maxiter': maxiter, 'tol': tol, 'objective_ref': ref}
@@ -288,30 +302,28 @@ def case_from_dict(data, name='case', source=None):
         )
     if dname == 'RandomRestart':
         radius = drv_t.get('radius', 0.1)
-        if (
-            isinstance(radius, bool)
-            or not isinstance(radius, (int, float))
-            or not (math.isfinite(radius) and radius > 0.0)
-        ):
-            raise CaseError(
+        if not (is_number(radius) and math.isfinite(radius) and radius > 0.0):
+            err = CaseError if is_number(radius) else CaseTypeError
+            raise err(
                 f'driver.radius = {radius!r} must be a number > 0 (normalized '
                 f'design space, each variable scaled to [0, 1])'
             )
-        samples = drv_t.get('max_samples', 50)
-        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-            raise CaseError(f'driver.max_samples = {samples!r} must be an integer >= 1')
+        samples = _int('driver.max_samples', drv_t.get('max_samples', 50), 1)
         seed = drv_t.get('seed', 0)
-        if isinstance(seed, bool) or not isinstance(seed, int):
-            raise CaseError(f'driver.seed = {seed!r} must be an integer')
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            try:
+                seed = integer('driver.seed', seed)
+            except TypeError:
+                raise CaseTypeError(f'driver.seed = {seed!r} must be an integer') from None
         switches = drv_t.get('radius_from_switches', False)
         if not isinstance(switches, bool):
-            raise CaseError(f'driver.radius_from_switches = {switches!r} must be true or false')
-        batch = drv_t.get('search_batch', 1)
-        if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
-            raise CaseError(
-                f'driver.search_batch = {batch!r} must be an integer >= 1 (samples per batch '
-                f'of the random search)'
-            )
+            raise CaseTypeError(f'driver.radius_from_switches = {switches!r} must be true or false')
+        batch = _int(
+            'driver.search_batch',
+            drv_t.get('search_batch', 1),
+            1,
+            ' (samples per batch of the random search)',
+        )
         drv.update(
             radius=float(radius),
             max_samples=samples,
@@ -344,7 +356,7 @@ def load_case(path):
     Parameters
     ----------
     path : str or Path
-        The TOML file.
+        The TOML file (UTF-8).
 
     Returns
     -------
@@ -352,10 +364,101 @@ def load_case(path):
         The validated case.
     """
     path = Path(path)
+    if path.is_dir():
+        raise CaseError(f'case file {str(path)!r} is a directory; allowed: a TOML file')
     if not path.is_file():
         raise CaseError(f'case file {str(path)!r} does not exist')
     try:
-        data = tomllib.loads(path.read_text())
+        text = path.read_bytes().decode('utf-8')
+    except UnicodeDecodeError as err:
+        raise CaseError(
+            f'case file {str(path)!r} is not UTF-8 text (byte {err.start}); allowed: a TOML file'
+        ) from None
+    except OSError as err:
+        raise CaseError(f'case file {str(path)!r} cannot be read: {err.strerror}') from None
+    if '\x00' in text:
+        raise CaseError(f'case file {str(path)!r} is binary, not TOML text')
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise CaseError(f'case file {str(path)!r} is not valid TOML: {err}') from None
     return case_from_dict(data, name=path.stem, source=str(path))
+
+
+def check_case(case):
+    """
+    Check a `Case` that may have been edited after it was loaded, before anything runs.
+
+    `case_from_dict` validates a case file; this re-checks what an edit of the dataclass can
+    break: the bounds (lower < upper, finite, start inside), the driver and its options.
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+
+    Raises
+    ------
+    CaseError
+        Naming the field at fault and what is allowed.
+    """
+    if not isinstance(case, Case):
+        raise CaseTypeError(f'case = {case!r} must be a scmdao Case (see load_case)')
+    if not isinstance(case.bounds, dict) or not case.bounds:
+        raise CaseError(f'case.bounds = {case.bounds!r} must name at least one design variable')
+    for k, b in case.bounds.items():
+        if k not in DESIGN_VARIABLES:
+            raise CaseError(
+                f'case.bounds names {k!r}, not a design variable; allowed: '
+                f'{sorted(DESIGN_VARIABLES)}'
+            )
+        if not (isinstance(b, (list, tuple)) and len(b) == 2):
+            raise CaseTypeError(f'case.bounds[{k!r}] = {b!r} must be a (lower, upper) pair')
+        lo = _num(f'design_variables.{k}.lower', b[0], positive=True)
+        hi = _num(f'design_variables.{k}.upper', b[1], positive=True)
+        _bounds(k, lo, hi, _num(f'design.{k}', case.design.get(k, lo), positive=True))
+    drv = case.driver
+    if not isinstance(drv, dict):
+        raise CaseTypeError(f'case.driver = {drv!r} must be a dict')
+    _unknown('case.driver', drv, _DRIVER_KEYS)
+    name = drv.get('name')
+    if not isinstance(name, str) or name not in DRIVERS:
+        raise CaseError(f'driver.name = {name!r} is not a known driver; allowed: {list(DRIVERS)}')
+    _int('driver.maxiter', drv.get('maxiter', 200), 1)
+    _num('driver.tol', drv.get('tol', 1e-9), positive=True)
+    _num('driver.objective_ref', drv.get('objective_ref', 1.0e4), positive=True)
+    restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches', 'search_batch'}
+    if name != 'RandomRestart' and restart_keys & set(drv):
+        raise CaseError(
+            f'driver keys {sorted(restart_keys & set(drv))} need '
+            f"driver.name = 'RandomRestart', not {name!r}"
+        )
+    if case.maneuver is not None:
+        _num('constraints.maneuver.max_time', case.maneuver.get('max_time'), positive=True)
+    if case.sweep is not None:
+        if case.maneuver is None:
+            raise CaseError('[sweep] needs [constraints.maneuver] (the sweep varies its max_time)')
+        for k, t in enumerate(case.sweep):
+            _num(f'sweep.max_time[{k}]', t, positive=True)
+
+
+def case_hash(case):
+    """
+    The sha256 of a case's content (everything but its source path), as recorded with its runs.
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+
+    Returns
+    -------
+    str
+        64 hex digits.
+    """
+    from dataclasses import asdict
+
+    data = asdict(case)
+    data.pop('source', None)
+    text = json.dumps(data, sort_keys=True, default=repr, separators=(',', ':'))
+    return hashlib.sha256(text.encode()).hexdigest()

@@ -8,19 +8,29 @@ file alone), and an N2 diagram to ``n2_diagrams/<case>.html``.
 
 import json
 import os
+import signal
 import time
 from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
 
+from scmdao.core.errors import InputError, writable_dir
+from scmdao.core.interrupt import RunInterrupted, interruptible
+from scmdao.core.lock import locked
 from scmdao.core.parallel import world_comm
-from scmdao.core.recording import new_recording_dir, recorder_files
+from scmdao.core.recording import (
+    check_recorder,
+    new_recording_dir,
+    recorder_files,
+    stamp_recorders,
+)
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
 from scmdao.geometry.mass import mass_properties
 from scmdao.performance.breguet import breguet_range
 from scmdao.problem.builder import build_problem
+from scmdao.problem.case import case_hash, check_case
 from scmdao.problem.progress import ProgressRecorder, constraint_violations
 from scmdao.trim.solve import TrimError, trim
 
@@ -136,6 +146,7 @@ def summarize(prob, case, wall_s, opts=DEFAULT_OPTIONS):
     summary = {
         'case': case.name,
         'description': case.description,
+        'status': 'complete',
         'success': converged and feasible,
         'converged': converged,
         'feasible': feasible,
@@ -323,28 +334,82 @@ def _last_recorded_design(path):
         case = cr.get_case(name)
         if case.success:
             return name, case.get_design_vars(scaled=False)
-    raise ValueError(f'recorder file {str(path)!r} holds no successful driver case to resume from')
+    raise InputError(
+        f'--resume: recorder file {str(path)!r} holds no successful driver case to resume from'
+    )
 
 
-def _resume_into(prob, out):
-    """Set the problem at the last recorded design of ``out/cases.sql``, kept as a part file."""
+def _resume_start(out, case, kind):
+    """The last good design of ``out/cases.sql``, once the file is known to be this case's."""
     rec = out / 'cases.sql'
     if not rec.is_file():
-        raise ValueError(f'--resume: no recorder file {str(rec)!r} to resume from')
-    name, dvs = _last_recorded_design(rec)
+        raise InputError(f'--resume: no recorder file {str(rec)!r} to resume from')
+    check_recorder(rec, '--resume', kind=(kind,), case=case)
+    return _last_recorded_design(rec)
+
+
+def _keep_as_part(out):
+    """Rename ``out/cases.sql`` to the first free ``out/cases.part<k>.sql``; its name."""
     k = 1
     while (out / f'cases.part{k}.sql').exists():
         k += 1
     part = out / f'cases.part{k}.sql'
-    rec.rename(part)
-    for key, val in dvs.items():
-        prob.set_val(key, val)
-    return {'file': part.name, 'case': name}
+    (out / 'cases.sql').rename(part)
+    return part.name
 
 
-def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS, resume=False):
+def _count_cases(path):
+    try:
+        return len(om.CaseReader(str(path)).list_cases('driver', recurse=False, out_stream=None))
+    except Exception:  # a file the run had no time to create
+        return 0
+
+
+def _interrupted_summary(case, out, err, wall, resumed):
+    """The summary of a run stopped by a signal: what is recorded and how to go on."""
+    rec = out / 'cases.sql'
+    last = None
+    n = _count_cases(rec) if rec.is_file() else 0
+    if n:
+        try:
+            name, dvs = _last_recorded_design(rec)
+            last = {'case': name, 'design': {k: _tolist(v) for k, v in dvs.items()}}
+        except InputError:
+            pass
+    s = {
+        'case': case.name,
+        'description': case.description,
+        'status': 'interrupted',
+        'signal': signal.Signals(err.signum).name,
+        'success': False,
+        'n_recorded_cases': n,
+        'last_recorded': last,
+        'recorder': str(rec),
+        'resume': f'scmdao run {case.source or case.name + ".toml"} --out {out} --resume',
+        'case_hash': case_hash(case),
+        'wall_s': float(wall),
+    }
+    if resumed is not None:
+        s['resumed_from'] = resumed
+    return s
+
+
+def run_study(
+    case,
+    out_dir,
+    quiet=False,
+    n2_dir='n2_diagrams',
+    opts=DEFAULT_OPTIONS,
+    resume=False,
+    kind='study',
+):
     """
     Run a case's driver with a recorder and write its summary, report and N2 diagram.
+
+    Everything is checked before anything in ``out_dir`` is touched: the case, that ``out_dir``
+    and ``n2_dir`` can be written, and (with ``resume``) that ``out_dir/cases.sql`` is a recorder
+    of this case. The run then holds the directory's lock (``out_dir/.scmdao.lock``, see
+    `scmdao.core.lock`): a second run into the same directory is refused.
 
     Parameters
     ----------
@@ -362,21 +427,46 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         Continue an interrupted run: start the driver from the last successful case recorded in
         ``out_dir/cases.sql``. That file is kept, renamed ``cases.part<k>.sql``, and the resumed
         run records into a new ``cases.sql``: no recorded case is lost.
+    kind : str
+        What the recorder is stamped as: ``study``, or ``sweep`` for a point of a sweep.
 
     Returns
     -------
     dict or None
         The summary (also written to ``summary.json``); None on MPI ranks other than 0.
+
+    Raises
+    ------
+    InputError
+        On a bad case, output directory, N2 directory or recorder to resume from, or when
+        another run holds the directory.
+    RunInterrupted
+        On SIGINT or SIGTERM, after the recorder is closed and ``summary.json`` written with
+        ``status: "interrupted"``.
     """
+    check_case(case)
     comm = world_comm()
+    if comm is not None and resume:
+        raise InputError('--resume is for serial runs; run the resumed study without mpiexec')
+    out = writable_dir('--out', out_dir)
+    if n2_dir is not None:
+        writable_dir('--n2-dir', n2_dir)
+    with locked(out, comm), interruptible():
+        return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm)
+
+
+def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm):
     parallel = comm is not None
     rank = comm.rank if parallel else 0
-    if parallel and resume:
-        raise ValueError('--resume is for serial runs; run the resumed study without mpiexec')
-    out = Path(out_dir)
-    new_recording_dir(out, comm, clear=not resume)
+    start = _resume_start(out, case, kind) if resume else None
     prob = build_problem(case, model_options=opts, driver=True, recorder=None)
-    resumed = _resume_into(prob, out) if resume else None
+    resumed = None
+    if start is not None:
+        resumed = {'file': _keep_as_part(out), 'case': start[0]}
+        for key, val in start[1].items():
+            prob.set_val(key, val)
+    # the run owns the directory and everything is checked: now clear the earlier run's files
+    new_recording_dir(out, comm, clear=True, stale=('summary.json', 'report.md'))
     prob.driver.add_recorder(om.SqliteRecorder(str(out / 'cases.sql')))
     ro = prob.driver.recording_options
     ro['includes'] = ['*']
@@ -386,23 +476,43 @@ def run_study(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         # on every rank (recorders must match), printing on rank 0 only
         devnull = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
         prob.driver.add_recorder(ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
-    prob.final_setup()
-    if n2_dir is not None:
-        write_n2(prob, n2_dir, case.name)  # on every rank: om.n2 gathers, its root writes
     t0 = time.perf_counter()
-    error = None
+    error = interrupted = None
     try:
+        prob.final_setup()
+        stamp_recorders(out, comm, kind, case)
+        if n2_dir is not None:
+            write_n2(prob, n2_dir, case.name)  # on every rank: om.n2 gathers, its root writes
+        t0 = time.perf_counter()
         prob.run_driver()
     except om.AnalysisError as err:
         # ScipyOptimizeDriver (SLSQP) cannot back off from a failed analysis: the run ends here.
         # Every case evaluated so far is in cases.sql; the summary says why the run stopped.
         error = str(err)
         prob.driver.result.success = False
+    except RunInterrupted as err:
+        interrupted = err
     finally:
-        prob.cleanup()
+        prob.cleanup()  # closes the recorder: every case recorded so far stays readable
         if devnull is not None:
             devnull.close()
     wall = time.perf_counter() - t0
+    if interrupted is None:
+        try:
+            return _finish(prob, case, out, opts, wall, error, resumed, comm)
+        except RunInterrupted as err:
+            interrupted = err
+    if rank == 0:
+        s = _interrupted_summary(case, out, interrupted, wall, resumed)
+        (out / 'summary.json').write_text(json.dumps(s, indent=2))
+        interrupted.summary, interrupted.out_dir = s, out
+    raise interrupted
+
+
+def _finish(prob, case, out, opts, wall, error, resumed, comm):
+    """Summary, report and plots of a run whose driver has returned."""
+    parallel = comm is not None
+    rank = comm.rank if parallel else 0
     per_rank = None
     if parallel:
         man = getattr(prob.model, 'maneuver', None)
@@ -472,13 +582,21 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         One row per T_max: ``max_time_s``, ``success``, ``range_m``, ``maneuver_time_s``,
         ``design``, ``out``.
     """
+    check_case(case)
+    if case.sweep is None:
+        raise InputError(f'case {case.name!r} has no [sweep]; run it with run_study')
+    out = writable_dir('--out', out_dir)
+    if n2_dir is not None:
+        writable_dir('--n2-dir', n2_dir)
+    comm = world_comm()
+    with locked(out, comm), interruptible():
+        return _sweep_locked(case, out, quiet, n2_dir, opts, comm)
+
+
+def _sweep_locked(case, out, quiet, n2_dir, opts, comm):
     import copy
 
-    comm = world_comm()
     rank = comm.rank if comm is not None else 0
-    out = Path(out_dir)
-    if rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
     if n2_dir is not None:
         # collective under MPI (setup, and om.n2's gathering): every rank calls, rank 0 writes
         write_n2(build_problem(case, model_options=opts, driver=False), n2_dir, case.name)
@@ -491,7 +609,21 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         point.design = dict(start)
         point.name = f'{case.name}_tmax_{tmax:g}'
         sub = out / f'tmax_{tmax:g}'
-        s = run_study(point, sub, quiet=quiet, n2_dir=None, opts=opts)
+        try:
+            s = run_study(point, sub, quiet=quiet, n2_dir=None, opts=opts, kind='sweep')
+        except RunInterrupted as err:
+            if rank == 0:
+                done = {
+                    'case': case.name,
+                    'status': 'interrupted',
+                    'signal': signal.Signals(err.signum).name,
+                    'interrupted_at_max_time_s': tmax,
+                    'interrupted_point': str(sub),
+                    'points_done': rows,
+                }
+                (out / 'summary.json').write_text(json.dumps(done, indent=2))
+                err.out_dir = out
+            raise
         if comm is not None:
             # under MPI rank 0 has the summary; every rank starts the next point from it
             s = comm.bcast(s, root=0)

@@ -1,0 +1,132 @@
+"""
+SIGINT and SIGTERM stop a run between solver iterations, and no interrupted solve yields a number.
+
+CasADi checks for signals inside its solvers (IPOPT's intermediate callback runs Python's signal
+handlers) and, when a handler raises, stops the solve and *returns* a result with the status
+``NonIpopt_Exception_Thrown`` after printing ``KeyboardInterruptException``: the exception is
+swallowed and the run would go on with the interrupted result. `interruptible` therefore
+
+- installs handlers for SIGINT and SIGTERM that record the signal and raise: outside a CasADi
+  call they raise `RunInterrupted` at once; inside one they raise an internal exception that makes
+  CasADi stop its solver within an iteration;
+- wraps every ``casadi.Function`` call while it is active, so that a call made after a signal,
+  or one that a signal stopped, raises `RunInterrupted` instead of returning.
+
+`RunInterrupted` derives from ``BaseException`` (as ``KeyboardInterrupt`` does) and not from
+``om.AnalysisError``: no driver records it as a failed point and carries on, and no
+``except Exception`` catches it. The study and map runners catch it, close the recorder and write
+``summary.json`` with ``status: "interrupted"``; the command line exits with 128 + the signal
+number (130 for SIGINT, 143 for SIGTERM).
+"""
+
+import contextlib
+import signal
+import threading
+
+import casadi as ca
+
+#: The signals a run stops on.
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class RunInterrupted(BaseException):  # noqa: N818 (an interrupt, like KeyboardInterrupt)
+    """
+    A run was stopped by a signal.
+
+    Parameters
+    ----------
+    signum : int
+        The signal (``signal.SIGINT`` or ``signal.SIGTERM``).
+    """
+
+    def __init__(self, signum=signal.SIGINT):
+        self.signum = int(signum)
+        super().__init__(f'interrupted by {signal.Signals(self.signum).name}')
+
+    @property
+    def exit_code(self):
+        """The exit status of the command line: 128 + the signal number."""
+        return 128 + self.signum
+
+
+class _StopSolver(BaseException):  # noqa: N818
+    """Raised by the handler inside a CasADi call: CasADi stops the solver (and swallows it)."""
+
+
+class _State:
+    signum = None  # the first signal received while active
+    depth = 0  # CasADi calls in progress
+    active = 0  # nesting of `interruptible`
+    saved = None  # the handlers replaced
+
+
+_state = _State()
+
+
+def interrupted():
+    """The signal received since the outermost `interruptible` was entered, or None."""
+    return _state.signum
+
+
+def check():
+    """Raise `RunInterrupted` if a signal was received."""
+    if _state.signum is not None:
+        raise RunInterrupted(_state.signum)
+
+
+def _handler(signum, frame):
+    if _state.signum is None:
+        _state.signum = signum
+    if _state.depth > 0:
+        raise _StopSolver
+    raise RunInterrupted(_state.signum)
+
+
+_original_call = ca.Function.__call__
+
+
+def _checked_call(self, *args, **kwargs):
+    """``casadi.Function.__call__`` that refuses to start or to return after a signal."""
+    check()
+    _state.depth += 1
+    try:
+        out = _original_call(self, *args, **kwargs)
+    except _StopSolver:
+        raise RunInterrupted(_state.signum) from None
+    finally:
+        _state.depth -= 1
+    check()
+    return out
+
+
+@contextlib.contextmanager
+def interruptible():
+    """
+    Run the body with SIGINT and SIGTERM turned into `RunInterrupted` (see the module).
+
+    Nested uses share the outermost one's handlers. In a thread other than the main one (where
+    Python cannot install signal handlers) it does nothing.
+
+    Yields
+    ------
+    None
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    outer = _state.active == 0
+    if outer:
+        _state.signum = None
+        _state.saved = {s: signal.signal(s, _handler) for s in SIGNALS}
+        ca.Function.__call__ = _checked_call
+    _state.active += 1
+    try:
+        yield
+    finally:
+        _state.active -= 1
+        if outer:
+            ca.Function.__call__ = _original_call
+            for s, h in _state.saved.items():
+                signal.signal(s, h)
+            _state.saved = None
+            _state.signum = None
