@@ -58,8 +58,9 @@ def _info(args):
 
 
 def _trim(args):
-    from scmdao.api import load_case, trim
     from scmdao.core.errors import writable_file
+    from scmdao.problem.case import load_case
+    from scmdao.trim.solve import trim
 
     case = load_case(args.case)
     if args.json:
@@ -92,10 +93,16 @@ def _trim(args):
 
 
 def _run(args):
-    from scmdao.api import load_case, run_study
+    from scmdao.core.errors import writable_dir
+    from scmdao.problem.case import load_case
 
     case = load_case(args.case)
     out = args.out or os.path.join('out', case.name)
+    writable_dir('--out', out)  # checked before the model is imported (run_study checks again)
+    if args.n2_dir is not None:
+        writable_dir('--n2-dir', args.n2_dir)
+    from scmdao.problem.study import run_study
+
     if case.sweep is not None:
         from scmdao.problem.study import run_sweep
 
@@ -134,8 +141,8 @@ def _run(args):
 
 
 def _map(args):
-    from scmdao.api import load_case
     from scmdao.maps.run import run_map
+    from scmdao.problem.case import load_case
 
     case = load_case(args.case)
     nx, ny = args.grid
@@ -175,11 +182,12 @@ def _map(args):
 
 
 def _maneuver(args):
-    from scmdao.api import load_case, maneuver
     from scmdao.core.errors import writable_dir
     from scmdao.core.interrupt import interruptible
     from scmdao.core.lock import locked
     from scmdao.maneuver.io import plot_maneuver, save_result
+    from scmdao.maneuver.solve import maneuver
+    from scmdao.problem.case import load_case
 
     case = load_case(args.case)
     man = case.maneuver or {}
@@ -249,8 +257,9 @@ def _legacy_study(cases_sql):
 
 
 def _n2(args):
-    from scmdao.api import build_problem, load_case
     from scmdao.core.errors import writable_dir
+    from scmdao.problem.builder import build_problem
+    from scmdao.problem.case import load_case
     from scmdao.problem.study import write_n2
 
     cases = [load_case(path) for path in args.cases]  # every case checked before any is built

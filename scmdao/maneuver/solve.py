@@ -12,6 +12,7 @@ from functools import lru_cache
 import numpy as np
 
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
+from scmdao.core.errors import integer, number
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import Design, make_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
@@ -87,6 +88,15 @@ def _level_trim(d, env, opts, limits, warm_start):
     )
 
 
+def _bound_hit(result):
+    """Which bound of IPOPT a failed result hit, for its message ('' if none)."""
+    if result.status == 'Maximum_Iterations_Exceeded':
+        return " (IPOPT's iteration limit, maneuver_nlp(max_iter=...), was hit)"
+    if result.status == 'Maximum_WallTime_Exceeded':
+        return " (IPOPT's wall-time limit, maneuver_nlp(max_wall_time=...), was hit)"
+    return ''
+
+
 def maneuver(
     design=None,
     speed=None,
@@ -134,10 +144,10 @@ def maneuver(
         Time, histories, margins and the sensitivities dT*/dp.
     """
     d = _design(design, speed)
-    if not np.isfinite(heading_change_deg) or heading_change_deg <= 0.0:
-        raise ValueError(f'heading_change_deg = {heading_change_deg} must be a number > 0')
-    if fixed_time is not None and not (np.isfinite(fixed_time) and fixed_time > 0.0):
-        raise ValueError(f'fixed_time = {fixed_time} s must be a number > 0')
+    heading_change_deg = number('heading_change_deg', heading_change_deg, positive=True)
+    intervals = integer('intervals', intervals, minimum=4)
+    if fixed_time is not None:
+        fixed_time = number('fixed_time', fixed_time, positive=True)
     chi = np.deg2rad(heading_change_deg)
     nlp = maneuver_nlp(intervals, env, opts, limits)
     p = nlp.parameters(d.as_dict(), chi)
@@ -170,7 +180,9 @@ def maneuver(
     if raise_on_failure:
         raise ManeuverError(
             f'maneuver NLP failed: IPOPT status {last.status!r} after {last.iterations} '
-            f'iterations ({len(results)} start(s)); heading change {heading_change_deg} deg'
+            f'iterations ({len(results)} start(s))'
+            + _bound_hit(last)
+            + f'; heading change {heading_change_deg} deg'
             + (f', fixed time {fixed_time} s' if fixed_time is not None else '')
             + f'; design {dict(d.as_dict())}'
         )
