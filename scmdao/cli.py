@@ -247,7 +247,7 @@ def _legacy_study(cases_sql):
 
     _, cases = driver_cases(cases_sql)
     first = cases[0]
-    names = set(first.outputs) | set(first.inputs)
+    names = set(first.outputs or ()) | set(first.inputs or ())
     if 'range' not in names or not any(n in names for n in DESIGN_VARIABLES):
         raise InputError(
             f'plot {str(cases_sql)!r} holds the cases of another problem (no range nor design '

@@ -9,6 +9,7 @@ See ``cases/*.toml`` for examples and docs/cases.md for the full schema.
 import hashlib
 import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -381,7 +382,12 @@ def load_case(path):
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise CaseError(f'case file {str(path)!r} is not valid TOML: {err}') from None
+        m = re.search(r'at line (\d+)', str(err))
+        lines = text.splitlines()
+        at = ''
+        if m and 0 < int(m.group(1)) <= len(lines):
+            at = f': {lines[int(m.group(1)) - 1].strip()!r}'
+        raise CaseError(f'case file {str(path)!r} is not valid TOML: {err}{at}') from None
     return case_from_dict(data, name=path.stem, source=str(path))
 
 
