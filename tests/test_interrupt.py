@@ -148,3 +148,166 @@ def test_two_runs_into_one_directory(tmp_path):
     assert s['status'] == 'complete' and s['success']
     assert n_cases(out / 'cases.sql') >= s['n_driver_iterations']
     assert not (out / '.scmdao.lock').exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# SIGKILL, and resuming a map
+
+# A map as cheap as one with failed and successful points can be: A1's variables at 6 points,
+# the 40 deg maneuver on 8 intervals (about 7 s serially); d_c = 60 mm fails its maneuver
+TINY = 'cases/a1_reduced.toml'
+MAP = ['--grid', '2x3', '--x-range', '0.06,0.08', '--y-range', '78,90', '--quiet']
+
+
+@pytest.fixture(scope='module')
+def tiny_case(tmp_path_factory):
+    text = open(TINY).read().replace('name = "a1_reduced"', 'name = "tiny_map"')
+    text = text.replace(
+        'configurational = true',
+        'configurational = true\nmaneuver = { max_time = 5.5, heading_change_deg = 40.0, '
+        'intervals = 8 }',
+    )
+    path = tmp_path_factory.mktemp('case') / 'tiny_map.toml'
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope='module')
+def tiny_map(tiny_case, tmp_path_factory):
+    """The uninterrupted map: its directory."""
+    out = tmp_path_factory.mktemp('ref') / 'map'
+    p = run_cli('map', tiny_case, *MAP, '--out', out)
+    assert p.returncode == 0, p.stderr
+    return out
+
+
+def assert_same_map(out, ref):
+    """Every grid value of the resumed map equals the uninterrupted one's; the max difference."""
+    import numpy as np
+
+    from scmdao.maps.reader import COMPARED_FIELDS, read_map
+
+    a, b = read_map(out / 'cases.sql'), read_map(ref / 'cases.sql')
+    assert (a['failed'] == b['failed']).all()
+    assert [(f['sample'], f['kind']) for f in a['failures']] == [
+        (f['sample'], f['kind']) for f in b['failures']
+    ]
+    worst = 0.0
+    for k in (*COMPARED_FIELDS, 'maneuver_margin', 'mass'):
+        x, y = np.asarray(a[k], float), np.asarray(b[k], float)
+        assert (np.isnan(x) == np.isnan(y)).all(), k
+        ok = ~np.isnan(x)
+        d = np.abs(x[ok] - y[ok]) / np.maximum(np.abs(y[ok]), 1e-300)
+        worst = max(worst, float(d.max(initial=0.0)))
+    for k in ('config_feasible', 'turn_feasible', 'feasible'):
+        assert (a[k] == b[k]).all(), k
+    assert worst <= 1e-12, worst
+    s, r = (json.loads((d / 'map.json').read_text()) for d in (out, ref))
+    assert s['status'] == 'complete' and s['best'] == r['best'] and s['n_failed'] == r['n_failed']
+    print(f'largest relative difference to the uninterrupted map: {worst:.2e}')
+    return worst
+
+
+def cases_of(path):
+    """Name -> (success, range, T_mocp) of every case of a recorder file (NaN as a string)."""
+    cr = om.CaseReader(str(path))
+    out = {}
+    for n in cr.list_cases('driver', out_stream=None):
+        c = cr.get_case(n)
+        out[n] = (c.success, repr(float(c['range'][0])), repr(float(c['maneuver_time'][0])))
+    return out
+
+
+def test_sigint_during_a_map_then_resume_equals_the_uninterrupted_map(
+    tiny_case, tiny_map, tmp_path
+):
+    out = tmp_path / 'map'
+    args = ['map', tiny_case, *MAP, '--out', out]
+    t0 = time.perf_counter()
+    p = hooked(args, AT=2, SIGNAL='SIGINT')
+    _, err = p.communicate(timeout=300)
+    print(f'interrupted map exited after {time.perf_counter() - t0:.1f} s')
+    assert p.returncode == 130, err
+    s = json.loads((out / 'summary.json').read_text())
+    assert s['status'] == 'interrupted' and s['n_recorded_points'] == 2
+    assert '--resume' in s['resume']
+    before = cases_of(out / 'cases.sql')
+    assert len(before) == 2
+
+    # a resume of another grid, or of another case, is refused and touches nothing
+    other = run_cli('map', tiny_case, *MAP[:1], '3x3', *MAP[2:], '--out', out, '--resume')
+    assert other.returncode == 2 and 'grid' in other.stderr, other.stderr
+    assert len(other.stderr.strip().splitlines()) == 1 and 'Traceback' not in other.stderr
+    other = run_cli('map', 'cases/b_active.toml', *MAP, '--out', out, '--resume')
+    assert other.returncode == 2 and "holds case 'tiny_map'" in other.stderr, other.stderr
+    assert cases_of(out / 'cases.sql') == before
+
+    resumed = run_cli(*args, '--resume')
+    assert resumed.returncode == 0, resumed.stderr
+    # the interrupted run's points are kept, untouched; the resumed run evaluated the others only
+    assert cases_of(out / 'cases.part1.sql') == before
+    assert len(cases_of(out / 'cases.sql')) == 4
+    m = json.loads((out / 'map.json').read_text())
+    assert m['resumed_from'] == {'n_points_recorded_before': 2, 'file': 'cases.part1.sql'}
+    assert m['recorder_files'] == ['cases.part1.sql', 'cases.sql']
+    assert_same_map(out, tiny_map)
+    # and the plots read every part
+    plot = run_cli('plot', out / 'cases.sql', '--out', tmp_path / 'plots')
+    assert plot.returncode == 0, plot.stderr
+    assert len(list((tmp_path / 'plots').glob('map_*.png'))) == 3
+
+
+def test_sigkill_during_a_map_then_resume_equals_the_uninterrupted_map(
+    tiny_case, tiny_map, tmp_path
+):
+    out = tmp_path / 'map'
+    args = ['map', tiny_case, *MAP, '--out', out]
+    p = hooked(args, AT=3, SIGNAL='SIGKILL')
+    p.communicate(timeout=300)
+    assert p.returncode == -signal.SIGKILL
+    # sqlite commits each case: the 3 points recorded before the kill are readable
+    before = cases_of(out / 'cases.sql')
+    assert len(before) == 3
+    assert not (out / 'summary.json').exists() and not (out / 'map.json').exists()
+    assert json.loads((out / '.scmdao.lock').read_text())['pid'] == p.pid
+
+    resumed = run_cli(*args, '--resume')
+    assert resumed.returncode == 0, resumed.stderr
+    assert 'taking over the lock' in resumed.stderr
+    assert cases_of(out / 'cases.part1.sql') == before
+    assert len(cases_of(out / 'cases.sql')) == 3
+    assert_same_map(out, tiny_map)
+    assert not (out / '.scmdao.lock').exists()
+
+
+def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path):
+    out, n2 = tmp_path / 'a1', tmp_path / 'n2'
+    args = ['run', A1, '--out', out, '--quiet', '--n2-dir', n2]
+    # a complete run first, into the same directory: the killed run must not leave its summary
+    full = run_cli(*args)
+    assert full.returncode == 0, full.stderr
+    ref = json.loads((out / 'summary.json').read_text())
+    assert ref['status'] == 'complete'
+
+    p = hooked(args, AT=12, SIGNAL='SIGKILL')
+    p.communicate(timeout=300)
+    assert p.returncode == -signal.SIGKILL
+    assert not (out / 'summary.json').exists()
+    assert n_cases(out / 'cases.sql') == 12
+    assert json.loads((out / '.scmdao.lock').read_text())['pid'] == p.pid
+
+    resumed = run_cli(*args, '--resume')
+    assert resumed.returncode == 0, resumed.stderr
+    assert 'taking over the lock' in resumed.stderr
+    r = json.loads((out / 'summary.json').read_text())
+    assert r['status'] == 'complete' and r['success']
+    assert r['resumed_from']['file'] == 'cases.part1.sql'
+    assert n_cases(out / 'cases.part1.sql') == 12
+    rel = abs(r['performance']['range_m'] - ref['performance']['range_m']) / abs(
+        ref['performance']['range_m']
+    )
+    print(f'resumed range {r["performance"]["range_m"]!r} m, relative difference {rel:.2e}')
+    assert rel <= 1e-6
+    for k, v in ref['design'].items():
+        assert r['design'][k] == pytest.approx(v, rel=1e-4, abs=1e-6)
+    assert not (out / '.scmdao.lock').exists()

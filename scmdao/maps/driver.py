@@ -5,11 +5,13 @@ AnalysisDriver (unlike DOEDriver, whose recorder metadata marks every case succe
 point whose analysis raised ``om.AnalysisError`` with ``success = 0`` and the traceback as its
 message, and goes on with the next point. Under MPI, ``run_parallel=True`` spreads the points
 over ``comm.size // procs_per_model`` model copies and every copy records its own file
-(``cases.sql_<rank>``, plus ``cases.sql_meta``). This subclass adds two things:
+(``cases.sql_<rank>``, plus ``cases.sql_meta``). This subclass adds three things:
 
 - before each point, the outputs of every analysis component and every input are set to NaN,
   so that a component downstream of a failed one records NaN, never a value of an earlier point;
-- a progress callback on rank 0.
+- a progress callback on rank 0;
+- ``sample_numbers``: the grid numbers of the samples, so that a resumed map records the points
+  it evaluates under the numbers of an uninterrupted one.
 """
 
 import time
@@ -26,6 +28,10 @@ class MapDriver(om.AnalysisDriver):
     ----------
     samples : list of dict
         The samples, ``{promoted input name: {'val': value}}`` (see ``om.AnalysisDriver``).
+    sample_numbers : sequence of int or None
+        The grid number of each sample (its case is named ``MapDriver|<number>``); default
+        0, 1, ... A resumed map evaluates only the points missing from its recorder, under
+        their own numbers.
     progress : callable or None
         Called on rank 0 after each of its points as ``progress(done, failed, total, elapsed)``,
         with ``done`` and ``failed`` estimated over all ranks from rank 0's share.
@@ -33,7 +39,7 @@ class MapDriver(om.AnalysisDriver):
         Driver options (``run_parallel``, ``procs_per_model``, ``batch_size``).
     """
 
-    def __init__(self, samples=None, progress=None, **kwargs):
+    def __init__(self, samples=None, progress=None, sample_numbers=None, **kwargs):
         # one batch of all points: AnalysisDriver (3.45) numbers the first sample of every later
         # batch like the last one of the batch before, and a map puts each case at its grid
         # point by that number
@@ -43,6 +49,9 @@ class MapDriver(om.AnalysisDriver):
         self._name = 'MapDriver'
         self._progress = progress
         self._n_samples = len(samples) if samples is not None else 0
+        if sample_numbers is not None and len(sample_numbers) != self._n_samples:
+            raise ValueError(f'{len(sample_numbers)} sample numbers for {self._n_samples} samples')
+        self._sample_numbers = None if sample_numbers is None else list(sample_numbers)
         self._local_done = 0
         self._local_failed = 0
         self._start = None
@@ -69,6 +78,8 @@ class MapDriver(om.AnalysisDriver):
             if not isinstance(comp, om.IndepVarComp):
                 comp._outputs.set_val(np.nan)
         model._inputs.set_val(np.nan)
+        if self._sample_numbers is not None:
+            sample_num = self._sample_numbers[sample_num]
         super()._run_sample(sample, sample_num)
         self._local_done += 1
         self._local_failed += int(self._metadata['success'] == 0)

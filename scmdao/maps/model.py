@@ -102,6 +102,14 @@ def map_samples(x_name, x_values, y_name, y_values):
     ]
 
 
+def map_max_times(case, max_times=None):
+    """The T_max limits of a map: ``max_times`` as floats, else the case's T_max, else 5 s."""
+    if max_times is None:
+        man = case.maneuver or {}
+        max_times = [man['max_time']] if 'max_time' in man else [5.0]
+    return [float(t) for t in max_times]
+
+
 def build_map_problem(
     case,
     x_name,
@@ -116,6 +124,7 @@ def build_map_problem(
     model_options=DEFAULT_OPTIONS,
     name=None,
     comm=None,
+    sample_numbers=None,
 ):
     """
     Build the problem and driver of a design-space map of a case.
@@ -144,6 +153,9 @@ def build_map_problem(
         Problem name (default ``<case>_map``).
     comm : MPI.Comm or None
         Communicator (default: the world's under MPI).
+    sample_numbers : sequence of int or None
+        Evaluate only these grid points (sample ``k = i * nx + j``; a resumed map evaluates the
+        points its recorder misses); default all.
 
     Returns
     -------
@@ -152,9 +164,7 @@ def build_map_problem(
     """
     env = case.environment
     man = case.maneuver or {}
-    if max_times is None:
-        max_times = [man['max_time']] if 'max_time' in man else [5.0]
-    max_times = [float(t) for t in max_times]
+    max_times = map_max_times(case, max_times)
     if not max_times or any(not np.isfinite(t) or t <= 0 for t in max_times):
         raise MapError(f'max_times = {max_times} must be a non-empty list of times > 0 s')
 
@@ -208,8 +218,13 @@ def build_map_problem(
         model.set_input_defaults(n, val=case.design[n], units=units)
     model.set_input_defaults('max_time', val=np.array(max_times), units='s')
 
+    samples = map_samples(x_name, x_values, y_name, y_values)
+    if sample_numbers is not None:
+        sample_numbers = [int(k) for k in sample_numbers]
+        samples = [samples[k] for k in sample_numbers]
     driver = prob.driver = MapDriver(
-        samples=map_samples(x_name, x_values, y_name, y_values),
+        samples=samples,
+        sample_numbers=sample_numbers,
         progress=progress,
         run_parallel=run_parallel,
         procs_per_model=procs_per_model,

@@ -7,12 +7,20 @@ file name or the common stem and puts every case at its grid point by its sample
 case name ends in ``|<k>``; sample ``k = i * nx + j``), so that a parallel map reads back exactly
 as the serial one. Nothing else is read: the grid, the map variables and the T_max limits are
 all in the recorded cases.
+
+A map continued with ``--resume`` keeps the recorder of each interrupted run as
+``DIR/cases.part<k>.sql`` (or its per-rank files ``cases.part<k>.sql_<rank>``) and records the
+points it evaluates in a new ``DIR/cases.sql``: `read_map` of ``DIR/cases.sql`` reads every part
+with it, so that the resumed map reads back as the uninterrupted one.
 """
+
+import re
+from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
 
-from scmdao.core.recording import case_iteration, recorder_files
+from scmdao.core.recording import case_iteration, read_identity, recorder_files
 from scmdao.geometry.design import DESIGN_VARIABLES
 
 #: Where each map point's failed analysis is named in its message, and what it is called.
@@ -68,6 +76,86 @@ def is_map_recording(path):
     return bool(cases) and 'MapDriver|' in cases[0]
 
 
+def map_recorder_stems(path):
+    """
+    The recorders of a map: the parts of its interrupted runs, then ``path`` itself.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``DIR/cases.sql`` of a map (serial, or the stem of the per-rank files).
+
+    Returns
+    -------
+    list of Path
+        ``DIR/cases.part<k>.sql`` by k (each a file or the stem of per-rank files; only for a
+        ``path`` named ``cases.sql``), then ``path`` if it or its per-rank files exist.
+    """
+    path = Path(path)
+    parts = {}
+    if path.name == 'cases.sql':
+        for p in path.parent.glob('cases.part*.sql*'):
+            m = re.fullmatch(r'cases\.part(\d+)\.sql(_\d+|_meta)?', p.name)
+            if m:
+                parts[int(m.group(1))] = path.parent / f'cases.part{m.group(1)}.sql'
+    stems = [parts[k] for k in sorted(parts)]
+    try:
+        recorder_files(path)
+        stems.append(path)
+    except FileNotFoundError:
+        if not stems:
+            raise
+    return stems
+
+
+def map_files(path):
+    """Every recorder file of a map (`map_recorder_stems`, each resolved to its files)."""
+    return [f for stem in map_recorder_stems(path) for f in recorder_files(stem)]
+
+
+def read_points(path):
+    """
+    The recorded points of a map, complete or not, from all its recorder files.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``DIR/cases.sql`` of a map (its parts, `map_recorder_stems`, are read with it).
+
+    Returns
+    -------
+    tuple
+        ``(points, files)``: ``{sample number: case}`` (successful and failed points alike)
+        and the files read.
+
+    Raises
+    ------
+    ValueError
+        If a case is no map point, a sample is recorded twice, or the parts hold different
+        cases.
+    """
+    stems = map_recorder_stems(path)
+    hashes = {}
+    for stem in stems:
+        h = read_identity(stem).get('case_hash')
+        if h is not None:
+            hashes[str(stem)] = h
+    if len(set(hashes.values())) > 1:
+        raise ValueError(f'the recorders of this map hold different cases: {hashes}')
+    files = [f for stem in stems for f in recorder_files(stem)]
+    points = {}
+    for f in files:
+        reader = om.CaseReader(str(f))
+        for cname in reader.list_cases('driver', recurse=False, out_stream=None):
+            k = case_iteration(cname)
+            if k < 0:
+                raise ValueError(f'case {cname!r} in {f} is not a map point (no |<sample> suffix)')
+            if k in points:
+                raise ValueError(f'sample {k} recorded twice ({cname}) in {files}')
+            points[k] = reader.get_case(cname)
+    return points, files
+
+
 def read_map(path):
     """
     Assemble a recorded map on its grid.
@@ -86,19 +174,9 @@ def read_map(path):
         ``failed``, ``converged`` (level trim), ``maneuver_ok``, ``config_feasible`` (level
         flight S22, S23, S25 and the fin station), ``turn_feasible``, ``feasible`` (ny, nx, k:
         all constraints with T_mocp <= T_max[k]), ``failures`` (list of dicts: sample, i, j,
-        kind, reason), ``n_files`` and ``files``.
+        kind, reason), ``n_files`` and ``files`` (with the parts of a resumed map).
     """
-    files = recorder_files(path)
-    points = {}
-    for f in files:
-        reader = om.CaseReader(str(f))
-        for cname in reader.list_cases('driver', recurse=False, out_stream=None):
-            k = case_iteration(cname)
-            if k < 0:
-                raise ValueError(f'case {cname!r} in {f} is not a map point (no |<sample> suffix)')
-            if k in points:
-                raise ValueError(f'sample {k} recorded twice ({cname}) in {files}')
-            points[k] = reader.get_case(cname)
+    points, files = read_points(path)
     if not points:
         raise ValueError(f'no map points recorded in {[str(f) for f in files]}')
     first = points[min(points)]

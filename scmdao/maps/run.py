@@ -5,6 +5,10 @@ Serial: ``scmdao map CASE --grid 21x21 --out DIR``. Parallel: ``mpiexec -n K scm
 the points are spread over the ranks by `MapDriver` (``run_parallel``, ``procs_per_model``),
 each rank records ``DIR/cases.sql_<rank>``, and rank 0 reads them together and writes the same
 ``map.json`` and plots as a serial run.
+
+``scmdao map ... --resume`` continues an interrupted (or killed) map: the points already recorded,
+successful and failed alike, are kept in ``DIR/cases.part<k>.sql`` and only the missing grid
+points are evaluated, into a new ``DIR/cases.sql``; `read_map` reads all the parts together.
 """
 
 import json
@@ -16,14 +20,14 @@ from pathlib import Path
 import numpy as np
 import openmdao.api as om
 
-from scmdao.core.errors import integer, number, writable_dir
+from scmdao.core.errors import InputError, integer, number, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
 from scmdao.core.parallel import world_comm
-from scmdao.core.recording import new_recording_dir, stamp_recorders
-from scmdao.maps.model import MapError, build_map_problem, map_grid
+from scmdao.core.recording import check_recorder, new_recording_dir, stamp_recorders
+from scmdao.maps.model import MapError, build_map_problem, map_grid, map_max_times
 from scmdao.maps.plots import write_map_plots
-from scmdao.maps.reader import best_points, read_map
+from scmdao.maps.reader import best_points, map_files, map_recorder_stems, read_map, read_points
 from scmdao.problem.case import case_hash, check_case
 
 
@@ -134,6 +138,7 @@ def run_map(
     procs_per_model=1,
     x_range=None,
     y_range=None,
+    resume=False,
 ):
     """
     Evaluate, record, read back and plot a design-space map of a case.
@@ -156,11 +161,24 @@ def run_map(
         MPI ranks per model copy (the points are spread over ``size // procs_per_model`` copies).
     x_range, y_range : tuple or None
         Ranges of the map variables (default the case's bounds).
+    resume : bool
+        Continue an interrupted map in ``out_dir``: keep its recorder (renamed
+        ``cases.part<k>.sql``) and evaluate only the grid points it does not hold. Refused if
+        the recorder is of another case, or of another grid, map variables or T_max limits.
 
     Returns
     -------
     dict or None
         The summary (on rank 0; None on the other ranks).
+
+    Raises
+    ------
+    InputError
+        On a bad case, grid, option or output directory, a recorder that cannot be resumed,
+        or when another run holds the directory.
+    RunInterrupted
+        On SIGINT or SIGTERM, after the recorder is closed and ``summary.json`` written with
+        ``status: "interrupted"``.
     """
     check_case(case)
     comm = world_comm()
@@ -179,16 +197,127 @@ def run_map(
     out = writable_dir('--out', out_dir or Path('out') / f'{case.name}_map')
     with locked(out, comm), interruptible():
         return _map_locked(
-            case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm
+            case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm, resume
         )
 
 
-def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm):
+def _recorded_points(out, case, xs, ys, x_name, y_name, max_times):
+    """
+    The sample numbers of the points recorded in ``out`` (all parts), checked against this map.
+
+    Raises
+    ------
+    InputError
+        If there is no recorder, or it holds another case, kind of run, grid or T_max.
+    """
+    rec = out / 'cases.sql'
+    try:
+        stems = map_recorder_stems(rec)
+    except FileNotFoundError:
+        raise InputError(f'--resume: no recorder file {str(rec)!r} to resume from') from None
+    for stem in stems:
+        check_recorder(stem, '--resume', kind=('map',), case=case)
+    try:
+        points, _ = read_points(rec)
+    except ValueError as err:
+        raise InputError(f'--resume: {" ".join(str(err).split())}') from None
+    nx, ny = xs.size, ys.size
+    want = (
+        f'allowed: the same --grid, --x, --y, --x-range, --y-range and --tmax as the '
+        f'interrupted map (here {nx}x{ny}, {x_name} x {y_name})'
+    )
+    for k, c in sorted(points.items()):
+        shape = tuple(int(v) for v in np.asarray(c['grid_shape']).ravel())
+        if shape != (nx, ny):
+            raise InputError(
+                f'--resume: {str(rec)!r} holds a map of a {shape[0]}x{shape[1]} grid; {want}'
+            )
+        i, j = divmod(k, nx)
+        try:
+            got = (float(c[x_name][0]), float(c[y_name][0]))
+            tmax = [float(t) for t in np.asarray(c['max_time']).ravel()]
+        except KeyError as err:
+            raise InputError(f'--resume: {str(rec)!r} records no {err}; {want}') from None
+        if not (np.isclose(got[0], xs[j], rtol=1e-12) and np.isclose(got[1], ys[i], rtol=1e-12)):
+            raise InputError(
+                f'--resume: {str(rec)!r} holds point {k} at {x_name} = {got[0]:g}, '
+                f'{y_name} = {got[1]:g}, not at {xs[j]:g}, {ys[i]:g}: another grid; {want}'
+            )
+        if not np.allclose(tmax, max_times, rtol=1e-12) or len(tmax) != len(max_times):
+            raise InputError(
+                f'--resume: {str(rec)!r} holds a map for T_max = {tmax} s, not {max_times}; {want}'
+            )
+    return set(points)
+
+
+def _keep_as_part(out, comm=None):
+    """Rename ``out/cases.sql`` (or its per-rank files) to the first free part; its name."""
+    k = 1
+    while any(out.glob(f'cases.part{k}.sql*')):
+        k += 1
+    part = f'cases.part{k}.sql'
+    for f in sorted(out.glob('cases.sql*')):
+        f.rename(out / (part + f.name[len('cases.sql') :]))
+    return part
+
+
+def _n_recorded(rec):
+    """The points recorded in every file of a map (0 for a file the run had no time to fill)."""
+    n = 0
+    try:
+        files = map_files(rec)
+    except FileNotFoundError:
+        return 0
+    for f in files:
+        try:
+            n += len(om.CaseReader(str(f)).list_cases('driver', recurse=False, out_stream=None))
+        except Exception:  # a file the run had no time to fill
+            pass
+    return n
+
+
+def _resume_command(case, out, xs, ys, x_name, y_name, max_times):
+    src = case.source or f'{case.name}.toml'
+    return (
+        f'scmdao map {src} --grid {xs.size}x{ys.size} --x {x_name} --y {y_name} '
+        f'--x-range {float(xs[0])!r},{float(xs[-1])!r} '
+        f'--y-range {float(ys[0])!r},{float(ys[-1])!r} '
+        f'--tmax {",".join(repr(float(t)) for t in max_times)} --out {out} --resume'
+    )
+
+
+def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm, resume):
     rank = comm.rank if comm is not None else 0
     parallel = comm is not None
     cases_sql = out / 'cases.sql'
+    max_times = map_max_times(case, max_times)
+    todo, resumed, err = None, None, None
+    if rank == 0:
+        try:
+            if resume:
+                done = _recorded_points(out, case, xs, ys, x_name, y_name, max_times)
+                todo = [k for k in range(xs.size * ys.size) if k not in done]
+                resumed = {'n_points_recorded_before': len(done)}
+                if todo:
+                    # keep what is recorded: the new points go to a new cases.sql
+                    resumed['file'] = _keep_as_part(out)
+            else:
+                # a new map: the parts of an earlier, resumed one are not this map's
+                for old in out.glob('cases.part*.sql*'):
+                    old.unlink()
+        except InputError as e:
+            err = e
+    if parallel:
+        todo, resumed, err = comm.bcast((todo, resumed, err), root=0)
+    if err is not None:
+        raise err
     # everything is checked and the run owns the directory: clear the earlier run's files
-    new_recording_dir(out, comm, stale=('summary.json', 'map.json'))
+    new_recording_dir(out, comm, clear=not resume, stale=('summary.json', 'map.json'))
+    wall = 0.0
+    if todo == []:  # resumed, and every point was recorded already
+        if rank != 0:
+            return None
+        return _complete(case, out, cases_sql, wall, comm, resumed)
     prob = build_map_problem(
         case,
         x_name,
@@ -200,16 +329,24 @@ def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_m
         run_parallel=parallel,
         procs_per_model=procs_per_model,
         progress=None if quiet else progress_printer(),
+        sample_numbers=todo,
     )
     if rank == 0 and not quiet:
         where = f'on {comm.size} MPI ranks' if parallel else 'serially'
+        more = (
+            f'; resumed: {resumed["n_points_recorded_before"]} recorded, {len(todo)} to go'
+            if resumed is not None
+            else ''
+        )
         print(
-            f'{case.name}: map of {x_name} x {y_name}, {xs.size} x {ys.size} points, {where}',
+            f'{case.name}: map of {x_name} x {y_name}, {xs.size} x {ys.size} points, {where}{more}',
             flush=True,
         )
     t0 = time.perf_counter()
     interrupted = None
     try:
+        # final_setup creates the recorder file (removing any file of that name): stamp after it
+        prob.final_setup()
         stamp_recorders(out, comm, 'map', case)
         prob.run_driver()
     except RunInterrupted as err:
@@ -219,17 +356,7 @@ def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_m
     wall = time.perf_counter() - t0
     if interrupted is not None:
         if rank == 0:
-            n = 0
-            for f in out.glob('cases.sql*'):
-                if not f.name.endswith('_meta'):
-                    try:
-                        n += len(
-                            om.CaseReader(str(f)).list_cases(
-                                'driver', recurse=False, out_stream=None
-                            )
-                        )
-                    except Exception:  # a file the run had no time to fill
-                        pass
+            n = _n_recorded(cases_sql)
             s = {
                 'case': case.name,
                 'status': 'interrupted',
@@ -237,9 +364,12 @@ def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_m
                 'n_points': int(xs.size * ys.size),
                 'n_recorded_points': n,
                 'recorder': str(cases_sql),
+                'resume': _resume_command(case, out, xs, ys, x_name, y_name, max_times),
                 'case_hash': case_hash(case),
                 'wall_s': wall,
             }
+            if resumed is not None:
+                s['resumed_from'] = resumed
             (out / 'summary.json').write_text(json.dumps(s, indent=2))
             interrupted.summary, interrupted.out_dir = s, out
         raise interrupted
@@ -247,15 +377,22 @@ def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_m
         comm.barrier()
     if rank != 0:
         return None
+    return _complete(case, out, cases_sql, wall, comm, resumed)
+
+
+def _complete(case, out, cases_sql, wall, comm, resumed):
+    """Read back every recorded point (all parts), write ``map.json`` and the plots."""
     data = read_map(cases_sql)
     summary = map_summary(data)
     summary.update(
         case=case.name,
         status='complete',
         wall_s=wall,
-        n_ranks=comm.size if parallel else 1,
+        n_ranks=comm.size if comm is not None else 1,
         recorder_files=[Path(f).name for f in data['files']],
     )
+    if resumed is not None:
+        summary['resumed_from'] = resumed
     (out / 'map.json').write_text(json.dumps(summary, indent=1))
     summary['plots'] = [str(p) for p in write_map_plots(cases_sql, out, data=data)]
     return summary
