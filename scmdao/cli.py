@@ -156,6 +156,7 @@ def _map(args):
         out_dir=args.out,
         quiet=args.quiet,
         procs_per_model=args.procs_per_model,
+        resume=args.resume,
         **ranges,
     )
     if s is None:  # an MPI rank other than 0
@@ -396,17 +397,18 @@ def main(argv=None):
         Exit status.
     """
     os.environ.setdefault('OPENMDAO_REPORTS', '0')
+    debug_help = 'show the traceback of an error (for bug reports)'
+    # --debug before or after the subcommand: the subcommand's copy has no default, so that it
+    # does not reset the value that ``scmdao --debug run ...`` set
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument(
-        '--debug', action='store_true', help='show the traceback of an error (for bug reports)'
-    )
+    common.add_argument('--debug', action='store_true', default=argparse.SUPPRESS, help=debug_help)
     parser = _Parser(
         prog='scmdao',
         description='Configuration optimization of a supercavitating vehicle with OpenMDAO.',
         epilog='exit status: 0 ok, 1 optimization failed or infeasible, 2 bad input, '
         '130/143 interrupted (SIGINT/SIGTERM)',
-        parents=[common],
     )
+    parser.add_argument('--debug', action='store_true', help=debug_help)
     sub = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
     p = sub.add_parser(
         'info', help='nominal vehicle: mass properties, cavity, trim and loads', parents=[common]
@@ -474,6 +476,12 @@ def main(argv=None):
         type=_int_at_least('--procs-per-model', 1),
         default=1,
         help='MPI ranks per model copy (the points are spread over size / this copies)',
+    )
+    p.add_argument(
+        '--resume',
+        action='store_true',
+        help='continue an interrupted map: keep DIR/cases.sql (as DIR/cases.part<k>.sql) and '
+        'evaluate only the grid points it misses (same --grid, --x, --y, ranges and --tmax)',
     )
     p.set_defaults(func=_map)
     p = sub.add_parser(
