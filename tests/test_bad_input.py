@@ -561,3 +561,22 @@ def test_api_raises_the_input_error_family(call, error, words):
         call(sc)
     for w in words:
         assert w in str(err.value)
+
+
+@pytest.mark.parametrize(
+    'args',
+    [
+        ['--debug', 'run', 'nope.toml'],
+        ['run', '--debug', 'nope.toml'],
+        ['--debug', 'map', 'nope.toml', '--grid', '2x2'],
+        ['maneuver', 'nope.toml', '--debug'],
+    ],
+)
+def test_debug_before_or_after_the_subcommand_shows_the_traceback(args, tmp_path):
+    proc = cli(*args, cwd=tmp_path)
+    assert proc.returncode != 0
+    assert 'Traceback' in proc.stderr and 'CaseError' in proc.stderr, proc.stderr
+
+
+def test_without_debug_no_traceback(tmp_path):
+    assert_refused(cli('run', 'nope.toml', cwd=tmp_path), ['nope.toml', 'does not exist'])
