@@ -195,14 +195,20 @@ def _maneuver(args):
     heading = args.heading if args.heading is not None else man.get('heading_change_deg', 40.0)
     intervals = args.intervals if args.intervals is not None else man.get('intervals', 40)
     out = writable_dir('--out', args.out or os.path.join('out', f'{case.name}_maneuver'))
+    from scmdao.maneuver.transcription import ManeuverError
+
     with locked(out), interruptible():
-        r = maneuver(
-            case.design,
-            heading_change_deg=heading,
-            intervals=intervals,
-            env=case.environment,
-            raise_on_failure=False,
-        )
+        try:
+            r = maneuver(
+                case.design,
+                heading_change_deg=heading,
+                intervals=intervals,
+                env=case.environment,
+                raise_on_failure=False,
+            )
+        except ManeuverError as err:  # no start could be solved at all (no level trim, time)
+            print(f'scmdao: {case.name}: {" ".join(str(err).split())}', file=sys.stderr)
+            return 1
         save_result(r, out / 'maneuver.json')
         plot_maneuver(
             r,

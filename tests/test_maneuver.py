@@ -125,3 +125,28 @@ def test_cli_maneuver_writes_json_and_plot(tmp_path):
     assert data['states']['yaw']['units'] == 'rad'
     assert len(data['t_s']) == 21 and len(data['controls']['thrust']['values']) == 20
     assert (tmp_path / 'maneuver.png').stat().st_size > 20_000
+
+
+def test_total_wall_time_bound_stops_the_cold_starts():
+    """maneuver(max_wall_time=...) bounds the whole call: the running IPOPT solve is stopped."""
+    import time
+
+    from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
+    from scmdao.core.errors import InputError
+    from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
+    from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
+    from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver_nlp
+
+    # built (and cached) first: the bound is then on the solves, about 2 s each on 40 intervals
+    maneuver_nlp(DEFAULT_INTERVALS, DEFAULT_ENVIRONMENT, DEFAULT_OPTIONS, DEFAULT_MANEUVER_LIMITS)
+    t0 = time.perf_counter()
+    with pytest.raises(ManeuverError, match=r'maneuver\(max_wall_time=0.5\), was hit') as err:
+        maneuver(max_wall_time=0.5)
+    elapsed = time.perf_counter() - t0
+    print(f'maneuver(max_wall_time=0.5) raised after {elapsed:.2f} s: {err.value}')
+    assert elapsed < 1.5
+    assert 'no further start was tried' in str(err.value)
+    with pytest.raises(ManeuverError, match='no start was tried'):
+        maneuver(max_wall_time=1e-9)
+    with pytest.raises(InputError, match='max_wall_time'):
+        maneuver(max_wall_time=0.0)

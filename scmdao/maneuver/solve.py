@@ -5,8 +5,20 @@ The NLP is built once per (intervals, environment, options, limits) and cached; 
 the design as NLP parameters. A cold solve tries a few starting guesses (a steady turn trim at
 several load factors between level-trim ends) and keeps the fastest converged one; a warm solve
 starts from a previous result's primal-dual point.
+
+One call is bounded in wall time as a whole (``max_wall_time``, default `MAX_WALL_TIME`), across
+its warm solve and its cold starts, besides IPOPT's own bounds per solve (`maneuver_nlp`'s
+``max_iter`` and ``max_wall_time``). IPOPT's options are fixed when its NLP is built, so the
+remaining time cannot be handed to a solve as an option: in the main thread a timer
+(``SIGALRM``) stops the solve that is running when the budget is spent (CasADi runs Python's
+signal handlers inside IPOPT's iterations, as for SIGINT), and no further start is tried; in
+other threads the budget is checked between solves only. A call that runs out of time raises
+`ManeuverError` saying so (or returns its best converged start, if one converged before).
 """
 
+import signal
+import threading
+import time
 from functools import lru_cache
 
 import numpy as np
@@ -23,6 +35,8 @@ from scmdao.trim.solve import TrimError, trim
 START_LOAD_FACTORS = (1.2, 1.5, 2.0)
 #: Default number of grid intervals (docs/model.md, "Grid convergence").
 DEFAULT_INTERVALS = 40
+#: Default bound on the wall time of one `maneuver` call, all its solves and trims together (s).
+MAX_WALL_TIME = 300.0
 
 
 @lru_cache(maxsize=8)
@@ -88,6 +102,79 @@ def _level_trim(d, env, opts, limits, warm_start):
     )
 
 
+class _BudgetSpent(BaseException):  # noqa: N818 (raised into IPOPT by the timer, like SIGINT)
+    """The wall-time budget of a `maneuver` call is spent: stop the running IPOPT solve."""
+
+
+class _Budget:
+    """The wall time left to one `maneuver` call."""
+
+    def __init__(self, seconds):
+        self.seconds = seconds
+        self.t0 = time.perf_counter()
+        self.hit = False  # the budget is spent
+        self.stopped = False  # and a solve was stopped for it
+
+    def left(self):
+        return self.seconds - (time.perf_counter() - self.t0)
+
+    def elapsed(self):
+        return time.perf_counter() - self.t0
+
+
+def _solve_within(budget, nlp, *args, **kwargs):
+    """
+    ``nlp.solve(*args, **kwargs)`` stopped when the budget is spent; None if none was left.
+
+    The timer's handler raises only while IPOPT runs (the signal arrives in the frame of
+    ``casadi.Function.call``, called by ``nlp.solve``, perhaps through `scmdao.core.interrupt`'s
+    wrapper):
+    CasADi then stops IPOPT and returns its point, which is marked failed. Arriving anywhere
+    else, the handler looks again 50 ms later.
+    """
+    left = budget.left()
+    if left <= 0.0:
+        budget.hit = True
+        return None
+    if threading.current_thread() is not threading.main_thread():
+        result = nlp.solve(*args, **kwargs)
+        if budget.left() <= 0.0:
+            budget.hit = True
+        return result
+    from scmdao.core import interrupt
+
+    solve_code = type(nlp).solve.__code__
+    wrapper_code = interrupt._checked_call.__code__
+
+    def on_alarm(signum, frame):
+        budget.hit = True
+        f = frame
+        # up through CasADi's Function.call and __call__ (and the interrupt wrapper) only
+        while f is not None and f.f_code is not solve_code:
+            if f.f_code is not wrapper_code and 'casadi' not in f.f_code.co_filename:
+                break
+            f = f.f_back
+        if f is not None and f.f_code is solve_code:
+            budget.stopped = True
+            raise _BudgetSpent
+        signal.setitimer(signal.ITIMER_REAL, 0.05)
+
+    old = signal.signal(signal.SIGALRM, on_alarm)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, left)
+        try:
+            result = nlp.solve(*args, **kwargs)
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+    except _BudgetSpent:  # raised out of the solver call, not swallowed by CasADi
+        return None
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    if budget.stopped:
+        result.success = False  # stopped by the timer: not a converged solve
+    return result
+
+
 def _bound_hit(result):
     """Which bound of IPOPT a failed result hit, for its message ('' if none)."""
     if result.status == 'Maximum_Iterations_Exceeded':
@@ -109,6 +196,7 @@ def maneuver(
     warm_start=None,
     start_load_factors=START_LOAD_FACTORS,
     raise_on_failure=True,
+    max_wall_time=MAX_WALL_TIME,
 ):
     """
     Solve the minimum-time heading change of a design (SPEC section 7).
@@ -137,51 +225,81 @@ def maneuver(
         Load factors of the cold-start guesses.
     raise_on_failure : bool
         Raise `ManeuverError` if no solve converges (default); else return the last result.
+    max_wall_time : float
+        Bound on the wall time of the whole call (s): the warm solve, the trims and every cold
+        start together (each solve has IPOPT's own bound too, `maneuver_nlp`). When it is spent
+        the running solve is stopped and no further start is tried; the error says so.
 
     Returns
     -------
     ManeuverResult
         Time, histories, margins and the sensitivities dT*/dp.
+
+    Raises
+    ------
+    ManeuverError
+        If no solve converged (with ``raise_on_failure``), naming the bound that was hit.
+    InputError
+        On a bad heading change, number of intervals, fixed time or ``max_wall_time``.
     """
     d = _design(design, speed)
     heading_change_deg = number('heading_change_deg', heading_change_deg, positive=True)
     intervals = integer('intervals', intervals, minimum=4)
     if fixed_time is not None:
         fixed_time = number('fixed_time', fixed_time, positive=True)
+    max_wall_time = number('max_wall_time', max_wall_time, positive=True)
+    budget = _Budget(max_wall_time)
     chi = np.deg2rad(heading_change_deg)
     nlp = maneuver_nlp(intervals, env, opts, limits)
     p = nlp.parameters(d.as_dict(), chi)
     results = []
+
+    def attempt(x0, **kw):
+        r = _solve_within(budget, nlp, p, x0, fixed_time=fixed_time, **kw)
+        if r is not None:
+            results.append(r)
+
     if warm_start is not None:
-        results.append(
-            nlp.solve(
-                p, nlp.predict(warm_start, p), warm=warm_start.multipliers, fixed_time=fixed_time
-            )
-        )
-    if not (results and results[-1].success):
+        attempt(nlp.predict(warm_start, p), warm=warm_start.multipliers)
+    if not (results and results[-1].success) and not budget.hit:
         level = _level_trim(d, env, opts, limits, warm_start)
+        tried = 0
         for n in start_load_factors:
+            if budget.hit or budget.left() <= 0.0:
+                budget.hit = True
+                break
             try:
                 turn = trim(d, load_factor=n, env=env, opts=opts, limits=limits.controls).vector
             except TrimError:
                 continue
-            x0 = nlp.initial_guess(level, turn, d.speed, chi, time_guess=fixed_time)
-            results.append(nlp.solve(p, x0, fixed_time=fixed_time))
-        if not results:
-            x0 = nlp.initial_guess(level, level, d.speed, chi, time_guess=fixed_time or 5.0)
-            results.append(nlp.solve(p, x0, fixed_time=fixed_time))
+            tried += 1
+            attempt(nlp.initial_guess(level, turn, d.speed, chi, time_guess=fixed_time))
+        if not tried and not budget.hit:
+            attempt(nlp.initial_guess(level, level, d.speed, chi, time_guess=fixed_time or 5.0))
     good = [r for r in results if r.success]
     if good:
         best = min(good, key=lambda r: r.time)
         best.solve_time = sum(r.solve_time for r in results)
         best.iterations_total = sum(r.iterations for r in results)
         return best
+    spent = (
+        f' (the wall-time bound of the whole call, maneuver(max_wall_time={max_wall_time:g}), '
+        f'was hit after {budget.elapsed():.1f} s; no further start was tried)'
+        if budget.hit
+        else ''
+    )
+    if not results:
+        # the budget was spent before any solve could start
+        raise ManeuverError(
+            f'maneuver NLP not solved: no start was tried{spent}; heading change '
+            f'{heading_change_deg} deg; design {dict(d.as_dict())}'
+        )
     last = results[-1]
     if raise_on_failure:
         raise ManeuverError(
             f'maneuver NLP failed: IPOPT status {last.status!r} after {last.iterations} '
             f'iterations ({len(results)} start(s))'
-            + _bound_hit(last)
+            + (spent or _bound_hit(last))
             + f'; heading change {heading_change_deg} deg'
             + (f', fixed time {fixed_time} s' if fixed_time is not None else '')
             + f'; design {dict(d.as_dict())}'
