@@ -17,9 +17,9 @@ import pytest
 ENV = dict(os.environ, OPENMDAO_REPORTS='0')
 A1 = 'cases/a1_reduced.toml'
 
-# Runs the CLI with the driver's recorder patched: after the AT-th recorded case the process
-# sends itself SIGNAL (a deterministic point for the signal), and each record sleeps SLEEP s
-# (a run long enough to be caught by another).
+# Runs the CLI with the driver's recorder patched: after the AT-th recorded case (or as the
+# SOLVE_AT-th maneuver solve starts) the process sends itself SIGNAL (a deterministic point for
+# the signal), and each record sleeps SLEEP s (a run long enough to be caught by another).
 HOOK = """
 import os, signal, sys, time
 from openmdao.recorders.sqlite_recorder import SqliteRecorder
@@ -34,6 +34,15 @@ def record(self, *a, **k):
     if count[0] == at:
         os.kill(os.getpid(), getattr(signal, sig))
 SqliteRecorder.record_iteration_driver = record
+# SOLVE_AT=n: the signal arrives as the n-th maneuver solve starts (inside a point's evaluation)
+from scmdao.maneuver.transcription import ManeuverNLP
+solve, solves = ManeuverNLP.solve, [0]
+def solve_hooked(self, *a, **k):
+    solves[0] += 1
+    if solves[0] == int(os.environ.get('SOLVE_AT', '0')):
+        os.kill(os.getpid(), getattr(signal, sig))
+    return solve(self, *a, **k)
+ManeuverNLP.solve = solve_hooked
 from scmdao.cli import main
 sys.exit(main(sys.argv[1:]))
 """
@@ -311,3 +320,25 @@ def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path):
     for k, v in ref['design'].items():
         assert r['design'][k] == pytest.approx(v, rel=1e-4, abs=1e-6)
     assert not (out / '.scmdao.lock').exists()
+
+
+def test_a_point_stopped_by_sigint_is_not_recorded_and_resume_evaluates_it(
+    tiny_case, tiny_map, tmp_path
+):
+    """The signal stops a point's maneuver solve: that point is not recorded (not as failed)."""
+    out = tmp_path / 'map'
+    args = ['map', tiny_case, *MAP, '--out', out]
+    ref = cases_of(tiny_map / 'cases.sql')
+    p = hooked(args, SOLVE_AT=4, SIGNAL='SIGINT')
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 130, err
+    before = cases_of(out / 'cases.sql')
+    assert 0 < len(before) < 6
+    # every point recorded is the uninterrupted map's, success flag and values alike
+    assert before == {n: ref[n] for n in before}
+    s = json.loads((out / 'summary.json').read_text())
+    assert s['n_recorded_points'] == len(before)
+    resumed = run_cli(*args, '--resume')
+    assert resumed.returncode == 0, resumed.stderr
+    assert cases_of(out / 'cases.part1.sql') == before
+    assert_same_map(out, tiny_map)

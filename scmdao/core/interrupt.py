@@ -12,6 +12,12 @@ swallowed and the run would go on with the interrupted result. `interruptible` t
 - wraps every ``casadi.Function`` call while it is active, so that a call made after a signal,
   or one that a signal stopped, raises `RunInterrupted` instead of returning.
 
+- makes ``Driver.record_iteration`` record nothing once a signal was received. OpenMDAO records
+  a driver case in the ``__exit__`` of the ``with RecordingDebugging(...)`` block around every
+  model evaluation, also when the block ends by an exception: without this, the evaluation that
+  the signal stopped would be recorded with the outputs it had not computed and the metadata
+  (success flag, message) of the evaluation before it; a map would take that point as done.
+
 `RunInterrupted` derives from ``BaseException`` (as ``KeyboardInterrupt`` does) and not from
 ``om.AnalysisError``: no driver records it as a failed point and carries on, and no
 ``except Exception`` catches it. The study and map runners catch it, close the recorder and write
@@ -99,6 +105,16 @@ def _checked_call(self, *args, **kwargs):
     return out
 
 
+_original_record = None
+
+
+def _guarded_record(self, *args, **kwargs):
+    """``Driver.record_iteration`` that records nothing after a signal (see the module)."""
+    if _state.signum is not None:
+        return None
+    return _original_record(self, *args, **kwargs)
+
+
 @contextlib.contextmanager
 def interruptible():
     """
@@ -119,6 +135,7 @@ def interruptible():
         _state.signum = None
         _state.saved = {s: signal.signal(s, _handler) for s in SIGNALS}
         ca.Function.__call__ = _checked_call
+        _patch_driver(True)
     _state.active += 1
     try:
         yield
@@ -126,7 +143,21 @@ def interruptible():
         _state.active -= 1
         if outer:
             ca.Function.__call__ = _original_call
+            _patch_driver(False)
             for s, h in _state.saved.items():
                 signal.signal(s, h)
             _state.saved = None
             _state.signum = None
+
+
+def _patch_driver(on):
+    """Install (or remove) `_guarded_record` as ``om.Driver.record_iteration``."""
+    global _original_record
+    from openmdao.core.driver import Driver
+
+    if on:
+        _original_record = Driver.record_iteration
+        Driver.record_iteration = _guarded_record
+    elif _original_record is not None:
+        Driver.record_iteration = _original_record
+        _original_record = None
