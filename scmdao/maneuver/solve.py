@@ -146,7 +146,11 @@ def _solve_within(budget, nlp, *args, **kwargs):
     solve_code = type(nlp).solve.__code__
     wrapper_code = interrupt._checked_call.__code__
 
+    armed = [True]
+
     def on_alarm(signum, frame):
+        if not armed[0]:  # delivered just as the solve returned: nothing to stop, no re-arming
+            return
         budget.hit = True
         f = frame
         # up through CasADi's Function.call and __call__ (and the interrupt wrapper) only
@@ -165,6 +169,7 @@ def _solve_within(budget, nlp, *args, **kwargs):
         try:
             result = nlp.solve(*args, **kwargs)
         finally:
+            armed[0] = False
             signal.setitimer(signal.ITIMER_REAL, 0.0)
     except _BudgetSpent:  # raised out of the solver call, not swallowed by CasADi
         return None
