@@ -216,6 +216,8 @@ def _recorded_points(out, case, xs, ys, x_name, y_name, max_times):
     except FileNotFoundError:
         raise InputError(f'--resume: no recorder file {str(rec)!r} to resume from') from None
     for stem in stems:
+        if _n_recorded(stem, parts=False) == 0:
+            continue  # created by a run stopped before its first point (perhaps not stamped yet)
         check_recorder(stem, '--resume', kind=('map',), case=case)
     try:
         points, _ = read_points(rec)
@@ -261,11 +263,13 @@ def _keep_as_part(out, comm=None):
     return part
 
 
-def _n_recorded(rec):
+def _n_recorded(rec, parts=True):
     """The points recorded in every file of a map (0 for a file the run had no time to fill)."""
+    from scmdao.core.recording import recorder_files
+
     n = 0
     try:
-        files = map_files(rec)
+        files = map_files(rec) if parts else recorder_files(rec)
     except FileNotFoundError:
         return 0
     for f in files:
