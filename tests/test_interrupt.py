@@ -132,6 +132,7 @@ def test_sigint_stops_a_maneuver_solve_within_seconds(tmp_path):
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
     elapsed = time.perf_counter() - t0
+    print(f'scmdao maneuver exited {elapsed:.2f} s after SIGINT')
     assert p.returncode == 130, err
     assert 'Traceback' not in err
     assert elapsed < 10.0
