@@ -12,8 +12,10 @@ its warm solve and its cold starts, besides IPOPT's own bounds per solve (`maneu
 remaining time cannot be handed to a solve as an option: in the main thread a timer
 (``SIGALRM``) stops the solve that is running when the budget is spent (CasADi runs Python's
 signal handlers inside IPOPT's iterations, as for SIGINT), and no further start is tried; in
-other threads the budget is checked between solves only. A call that runs out of time raises
-`ManeuverError` saying so (or returns its best converged start, if one converged before).
+other threads the budget is checked between solves only. While a solve runs, the call owns
+``SIGALRM`` and ``ITIMER_REAL`` (a caller's timer is cancelled, its handler restored). A call
+that runs out of time raises `ManeuverError` saying so (or returns its best converged start, if
+one converged before).
 """
 
 import signal
