@@ -134,6 +134,15 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             'last stage (default: all); the others keep their values or are set by sample_hook',
         )
         self.options.declare(
+            'stage_hook',
+            default=None,
+            allow_none=True,
+            recordable=False,
+            desc='callable(problem, stage) run as each stage starts (stage one of '
+            "'unconstrained', 'check', 'search', 'restricted', 'final'), e.g. to switch off "
+            'the analyses that only the operational constraints need during the first stage',
+        )
+        self.options.declare(
             'sample_hook',
             default=None,
             allow_none=True,
@@ -335,9 +344,16 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
     # --------------------------------------------------------------------------------------
     # stages
 
+    def _enter(self, stage):
+        """Start a stage: set it and run the stage hook."""
+        self._stage = stage
+        hook = self.options['stage_hook']
+        if hook is not None and stage is not None:
+            hook(self._problem(), stage)
+
     def _local(self, stage, cons, box=None):
         """One local optimization with the constraints ``cons`` and optional box [lo, hi]."""
-        self._stage = stage
+        self._enter(stage)
         self._record_here = self._color == 0
         saved_cons, saved_bounds = self._cons, {}
         self._cons = {n: m for n, m in self._all_cons.items() if n in cons}
@@ -421,7 +437,10 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
                 self._set_normalized(best)
         x1 = self._normalized()
         path_length = float(np.linalg.norm(x1 - x0))
-        self._stage = 'check'
+        self._enter('check')
+        # judge the candidate as the search judges a sample: its state variables (the trims)
+        # re-solved for its design by the sample hook
+        x1 = self._prepare(x1, self.options['sample_hook'])
         ok = self._evaluate(x1)
         self._note('check', x1)
         r = self.radius_used = self._radius(path_length)
@@ -444,7 +463,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _search(self, x1, r, tol):
         """Stage 3: the first feasible sample of the ball around x1, batch by batch."""
-        self._stage = 'search'
+        self._enter('search')
         rng = np.random.default_rng(self.options['seed'])
         mask = self._search_mask()
         hook = self.options['sample_hook']
@@ -526,7 +545,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._set_normalized(xf)
         done = self._local('restricted', list(self._all_cons), box=box)
         x2 = self._normalized()
-        self._stage = 'final'
+        self._enter('final')
         good = self._evaluate(x2) and self._violation() <= tol
         if not good:
             # the restricted stage failed or ended infeasible: fall back to the feasible sample

@@ -31,6 +31,10 @@ class Maneuver(om.ExplicitComponent):
         The last successful solution (also the next warm start).
     n_solves : int
         Number of maneuver solves so far (including failed ones).
+    active : bool
+        Solve the maneuver (default). A driver stage that does not use the maneuver constraint
+        (the first stage of `RandomRestartDriver`) sets it False: the outputs are then NaN (not
+        evaluated, never a value of another design) and the partials zero.
     """
 
     def __init__(self, **kwargs):
@@ -38,6 +42,7 @@ class Maneuver(om.ExplicitComponent):
         self.result = None
         self.n_solves = 0
         self._solved_at = None
+        self.active = True
 
     def reset(self):
         """Forget the last solution: the next evaluation solves from a cold start."""
@@ -123,6 +128,9 @@ class Maneuver(om.ExplicitComponent):
         outputs : Vector
             Unscaled, dimensional output variables read via outputs[key].
         """
+        if not self.active:
+            outputs.set_val(np.nan)
+            return
         vals = self._values(inputs)
         if self.result is not None and vals == self._solved_at:
             # the same design as the last solve (OpenMDAO re-runs every component of the model,
@@ -168,6 +176,10 @@ class Maneuver(om.ExplicitComponent):
         partials : Jacobian
             Sub-jac components written to partials[output_name, input_name].
         """
+        if not self.active:
+            for n in _INPUTS:
+                partials['maneuver_time', n] = 0.0
+            return
         if self.result is None or self._values(inputs) != self._solved_at:
             self.compute(inputs, self._outputs)
         for n in _INPUTS:

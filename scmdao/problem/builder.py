@@ -116,6 +116,12 @@ def _retrim_hook(case, conditions, limits):
     return hook
 
 
+def _stage_hook(prob, stage):
+    """A RandomRestart stage hook: no maneuver solve in the stage that does not constrain it."""
+    for comp in prob.model.system_iter(recurse=True, typ=Maneuver):
+        comp.active = stage != 'unconstrained'
+
+
 def _set_trim(prob, group, z, limits):
     # IPOPT may end a hair outside a bound (its bound relaxation): start inside the driver's
     z = np.array(z, dtype=float)
@@ -286,6 +292,7 @@ def build_problem(
                 operational_constraints=operational,
                 search_variables=list(case.bounds),
                 sample_hook=_retrim_hook(case, conditions, limits),
+                stage_hook=_stage_hook,
                 search_batch=drv['search_batch'],
                 run_parallel=parallel,
             )
