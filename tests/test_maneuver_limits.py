@@ -55,7 +55,8 @@ BINDING = {
 
 def _solve(limits, design, env):
     kw = {} if env is None else {'env': env}
-    r = maneuver(design or None, intervals=N, limits=limits, **kw)
+    # one cold start (the n = 1.5 turn trim) is enough to show where a limit binds
+    r = maneuver(design or None, intervals=N, limits=limits, start_load_factors=(1.5,), **kw)
     return r, maneuver_nlp(N, limits=limits, **kw).limit_activity(r)
 
 

@@ -1,6 +1,7 @@
 """The assembled OpenMDAO problem: totals, and the A1 and A2 studies end to end."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
@@ -64,6 +65,12 @@ def test_a1_optimum_trim_matches_standalone(tmp_path):
     r = trim(design, env=case.environment)
     assert r.thrust == pytest.approx(s['controls']['thrust_N'], rel=1e-6)
     assert r.cavitator_angle == pytest.approx(np.deg2rad(s['controls']['cavitator_deg']), abs=1e-4)
+    # the A1 optimum that calibrates the cavitator limit (tests/data/a1_optimum.json) is the
+    # study's own
+    ref = json.loads(Path('tests/data/a1_optimum.json').read_text())
+    for k, v in ref['design'].items():
+        assert s['design'][k] == pytest.approx(v, rel=1e-6), k
+    assert s['performance']['range_m'] == pytest.approx(ref['range_m'], rel=1e-9)
 
 
 def test_b_relaxed_check_totals_with_the_maneuver():

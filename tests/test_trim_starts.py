@@ -1,4 +1,4 @@
-"""The lowest-thrust trim from several deterministic starts: the result depends on the design alone."""
+"""The lowest-thrust trim from several deterministic starts: it depends on the design alone."""
 
 import numpy as np
 import pytest
