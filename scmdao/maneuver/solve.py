@@ -35,6 +35,9 @@ from scmdao.trim.solve import TrimError, trim
 
 #: Load factors of the steady-turn trims used as cold-start guesses.
 START_LOAD_FACTORS = (1.2, 1.5, 2.0)
+#: Load factors of the further cold starts tried only when every start above failed (faster
+#: turns than the default guesses; docs/model.md 12.4).
+FALLBACK_LOAD_FACTORS = (2.5, 3.0)
 #: Default number of grid intervals (docs/model.md, "Grid convergence").
 DEFAULT_INTERVALS = 40
 #: Default bound on the wall time of one `maneuver` call, all its solves and trims together (s).
@@ -229,7 +232,8 @@ def maneuver(
     warm_start : ManeuverResult or None
         A previous solution (of the same intervals and limits) to start from.
     start_load_factors : sequence of float
-        Load factors of the cold-start guesses.
+        Load factors of the cold-start guesses; if every one fails, the further guesses of
+        `FALLBACK_LOAD_FACTORS` are tried.
     raise_on_failure : bool
         Raise `ManeuverError` if no solve converges (default); else return the last result.
     max_wall_time : float
@@ -271,16 +275,19 @@ def maneuver(
     if not (results and results[-1].success) and not budget.hit:
         level = _level_trim(d, env, opts, limits, warm_start)
         tried = 0
-        for n in start_load_factors:
-            if budget.hit or budget.left() <= 0.0:
-                budget.hit = True
+        for factors in (start_load_factors, FALLBACK_LOAD_FACTORS):
+            if any(r.success for r in results):
                 break
-            try:
-                turn = trim(d, load_factor=n, env=env, opts=opts, limits=limits.controls).vector
-            except TrimError:
-                continue
-            tried += 1
-            attempt(nlp.initial_guess(level, turn, d.speed, chi, time_guess=fixed_time))
+            for n in factors:
+                if budget.hit or budget.left() <= 0.0:
+                    budget.hit = True
+                    break
+                try:
+                    turn = trim(d, load_factor=n, env=env, opts=opts, limits=limits.controls)
+                except TrimError:
+                    continue
+                tried += 1
+                attempt(nlp.initial_guess(level, turn.vector, d.speed, chi, time_guess=fixed_time))
         if not tried and not budget.hit:
             attempt(nlp.initial_guess(level, level, d.speed, chi, time_guess=fixed_time or 5.0))
     good = [r for r in results if r.success]

@@ -40,6 +40,12 @@ _RES_SCALE = np.array([100, 100, 100, 1, 1, 1, 1e3, 1e3, 1e3, 1e3, 1e3, 1e3], dt
 _TRIM_SCALE = np.array([1e3] * 6 + [10.0] * 3 + [0.1] * 3 + [10.0])
 
 
+#: IPOPT iteration limit of a cold start: on the 40 seeded designs of
+#: benchmarks/bench_cold_solves.py every converged start needed fewer, except one start of one
+#: design (389) whose answer another start matched to 1 %; a start that wanders longer is
+#: abandoned for the next one (docs/model.md 12.4).
+COLD_START_MAX_ITER = 300
+
 #: Weight of the control-variation penalty added to T / (10 s) in the NLP objective. The
 #: minimum-time problem has singular arcs on which piecewise-constant controls chatter; this
 #: tiny penalty picks the smoothest of the near-optimal controls. It moves T* by about 4e-6
@@ -320,7 +326,8 @@ class ManeuverNLP:
         }
         base.update({f'ipopt.{k}': v for k, v in (ipopt_options or {}).items()})
         t0 = time.perf_counter()
-        self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, base)
+        cold = dict(base, **{'ipopt.max_iter': min(max_iter, COLD_START_MAX_ITER)})
+        self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, cold)
         warm = dict(base)
         warm.update(
             {
