@@ -140,7 +140,10 @@ def test_map_nominal_point_and_records(small_map):
     assert all(f['kind'] == 'level trim failed' for f in data['failures'])
     summary = json.loads((out / 'map.json').read_text())
     assert summary['n_failed'] == len(failed)
-    assert summary['best']['by_max_time']['5.5']['range'] == pytest.approx(data['range'][0, 1])
+    # the best point for T_max = 5.5 s is the largest range among the points feasible for it
+    feasible = np.asarray(data['feasible'], bool)[..., 0]
+    best = np.nanmax(np.where(feasible, data['range'], np.nan))
+    assert summary['best']['by_max_time']['5.5']['range'] == pytest.approx(best)
 
 
 def test_map_plots_from_the_recorder_alone(small_map, tmp_path, capsys):

@@ -99,16 +99,19 @@ class TrimSolve(om.ExplicitComponent):
         outputs.set_val(np.nan)
         design = {n: float(inputs[n][0]) for n in DESIGN_INPUTS}
         n = self.options['load_factor']
+        kw = dict(
+            load_factor=n,
+            env=self.options['environment'],
+            opts=self.options['model_options'],
+            limits=self.options['limits'],
+            raise_on_failure=False,
+        )
         try:
-            r = trim(
-                design,
-                load_factor=n,
-                env=self.options['environment'],
-                opts=self.options['model_options'],
-                limits=self.options['limits'],
-                constrained=False,
-                raise_on_failure=False,
-            )
+            # the lowest-thrust trim that meets S22-S25 where one exists; else the lowest-thrust
+            # trim within the control limits alone, with its violations reported
+            r = trim(design, **kw)
+            if not r.success:
+                r = trim(design, constrained=False, **kw)
         except ValueError as err:
             raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         if not r.success:
