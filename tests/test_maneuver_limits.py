@@ -53,17 +53,23 @@ BINDING = {
 }
 
 
-def _solve(limits, design, env):
+#: limits shown with the default cold starts; the others with one (the n = 1.5 turn trim)
+ALL_STARTS = {'planing_depth_ratio'}
+
+
+def _solve(limits, design, env, name=None):
     kw = {} if env is None else {'env': env}
-    # one cold start (the n = 1.5 turn trim) is enough to show where a limit binds
-    r = maneuver(design or None, intervals=N, limits=limits, start_load_factors=(1.5,), **kw)
+    if name not in ALL_STARTS:
+        kw['start_load_factors'] = (1.5,)
+    r = maneuver(design or None, intervals=N, limits=limits, **kw)
+    kw.pop('start_load_factors', None)
     return r, maneuver_nlp(N, limits=limits, **kw).limit_activity(r)
 
 
 @pytest.mark.parametrize('name', sorted(BINDING))
 def test_limit_binds_at_its_documented_value(name):
     limits, design, env = BINDING[name]
-    r, act = _solve(limits, design, env)
+    r, act = _solve(limits, design, env, name)
     assert r.success
     a = act[name]
     # to 1e-6 relative; a zero bound (a length) to 0.1 micrometre

@@ -20,7 +20,12 @@ def _start(k):
 
 @pytest.fixture(scope='module')
 def branches():
-    planing = trim(env=DEEP, guess=_start(1), multistart=False, fallback=False)
+    single = [
+        trim(env=DEEP, guess=_start(k), multistart=False, fallback=False)
+        for k in range(len(TRIM_STARTS))
+    ]
+    # some start reaches the planing branch (at its S25 limit)
+    planing = max(single, key=lambda r: r.constraints['planing_depth'])
     multi = trim(env=DEEP)
     return planing, multi
 
