@@ -167,6 +167,7 @@ CANDIDATES = {
 
 
 def _limits(changes):
+    from scmdao.geometry.design import nominal_design
     from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
 
     lim = DEFAULT_MANEUVER_LIMITS
@@ -179,7 +180,8 @@ def _limits(changes):
         if isinstance(value, tuple):  # ('x', factor): a factor on the value on main
             value = value[1] * base
         elif value == 'plain':  # the memory-rotation limit as a rate at the nominal design
-            value = lim.max_memory_rotation * 78.0 / (4.0 - 0.08)
+            nom = nominal_design()
+            value = lim.max_memory_rotation * nom['speed'] / (nom['length'] - nom['aft_length'])
         groups[group][field] = value
     return replace(lim, controls=replace(lim.controls, **groups['controls']), **groups['maneuver'])
 

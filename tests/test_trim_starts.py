@@ -1,10 +1,9 @@
 """The lowest-thrust trim from several deterministic starts: it depends on the design alone."""
 
-import numpy as np
 import pytest
 
 from scmdao.cavity.environment import Environment
-from scmdao.trim.solve import TRIM_STARTS, trim
+from scmdao.trim.solve import TRIM_STARTS, start_guess, trim
 
 #: The nominal vehicle at 1 m depth has two level-trim branches (docs/model.md, "Trim"): a
 #: fin-supported trim near the wall and a planing trim at the S25 depth limit.
@@ -12,10 +11,7 @@ DEEP = Environment(depth=1.0)
 
 
 def _start(k):
-    thrust, pitch, cav, fin = TRIM_STARTS[k]
-    z = np.zeros(15)
-    z[3], z[9], z[1], z[10], z[12], z[14] = 78.0, thrust, pitch, cav, fin, -fin
-    return z
+    return start_guess(78.0, 0.0, TRIM_STARTS[k])
 
 
 @pytest.fixture(scope='module')

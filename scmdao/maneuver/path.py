@@ -34,6 +34,9 @@ class PathConstraint:
         Physical bounds of the value (-inf / inf where open).
     desc : str
         What it is.
+    limit : str
+        The documented limit it enforces (a field of `ManeuverLimits`, or the name of an
+        S22/S23 condition), the key of `ManeuverNLP.limit_activity`.
     """
 
     name: str
@@ -42,6 +45,7 @@ class PathConstraint:
     lower: float
     upper: float
     desc: str
+    limit: str
 
 
 def path_constraints(limits):
@@ -64,24 +68,62 @@ def path_constraints(limits):
     band = limits.speed_band
     rows = [
         PathConstraint(
-            f'fin_immersion_{i + 1}', 'm', 0.01, 0.0, np.inf, f'immersion of fin {i + 1} (S23)'
+            f'fin_immersion_{i + 1}',
+            'm',
+            0.01,
+            0.0,
+            np.inf,
+            f'immersion of fin {i + 1} (S23)',
+            'fin_immersion',
         )
         for i in range(4)
     ]
     rows += [
         PathConstraint(
-            'cavity_clearance', 'm', 0.01, -np.inf, 0.0, 'R_veh - r_c at the afterbody (S22)'
+            'cavity_clearance',
+            'm',
+            0.01,
+            -np.inf,
+            0.0,
+            'R_veh - r_c at the afterbody (S22)',
+            'cavity_clearance',
         ),
         PathConstraint(
-            'planing_margin', 'm', 0.01, -np.inf, 0.0, 'h_p - 0.3 R_veh at the afterbody (S25)'
+            'planing_margin',
+            'm',
+            0.01,
+            -np.inf,
+            0.0,
+            'h_p - 0.3 R_veh at the afterbody (S25)',
+            'planing_depth_ratio',
         ),
         PathConstraint(
-            'incidence', 'rad', 0.01, -inc, inc, 'body incidence at the nose, atan(w / u)'
+            'incidence',
+            'rad',
+            0.01,
+            -inc,
+            inc,
+            'body incidence at the nose, atan(w / u)',
+            'max_incidence',
         ),
         PathConstraint(
-            'sideslip', 'rad', 0.01, -inc, inc, 'body sideslip at the nose, atan(v / u)'
+            'sideslip',
+            'rad',
+            0.01,
+            -inc,
+            inc,
+            'body sideslip at the nose, atan(v / u)',
+            'max_incidence',
         ),
-        PathConstraint('speed_change', '-', 0.01, -band, band, 'relative speed change |v| / V - 1'),
+        PathConstraint(
+            'speed_change',
+            '-',
+            0.01,
+            -band,
+            band,
+            'relative speed change |v| / V - 1',
+            'speed_band',
+        ),
         PathConstraint(
             'memory_rotation_squared',
             'rad^2',
@@ -90,6 +132,7 @@ def path_constraints(limits):
             limits.max_memory_rotation**2,
             'square of the rotation of the body axis over the memory time of the afterbody '
             'section, (q^2 + r^2) (x_a / |v|)^2',
+            'max_memory_rotation',
         ),
     ]
     return tuple(rows)
@@ -131,6 +174,37 @@ def path_values(vehicle, state, speed, limits):
         (q * q + r * r) * tau_a_sq,
     ]
     return values, ld['planing_depth']
+
+
+def margins(constraints, values):
+    """
+    The path-constraint values by name, as `ManeuverResult.margins` reports them.
+
+    Parameters
+    ----------
+    constraints : sequence of PathConstraint
+        The table.
+    values : ndarray
+        Values, shape (len(constraints), n_points), physical units.
+
+    Returns
+    -------
+    dict
+        ``fin_immersion`` (4, n_points), then one entry per other row by its name; the squared
+        memory rotation is reported as ``memory_rotation`` (rad).
+    """
+    v = np.asarray(values, dtype=float)
+    names = [c.name for c in constraints]
+    fins = [i for i, n in enumerate(names) if n.startswith('fin_immersion_')]
+    out = {'fin_immersion': v[fins]}
+    for i, n in enumerate(names):
+        if i in fins:
+            continue
+        if n == 'memory_rotation_squared':
+            out['memory_rotation'] = np.sqrt(np.maximum(v[i], 0.0))
+        else:
+            out[n] = v[i]
+    return out
 
 
 def violation(constraints, values):

@@ -27,7 +27,7 @@ from scmdao.dynamics.states import CONTROL_NAMES, N_CONTROLS, N_STATES, STATE_IN
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
-from scmdao.maneuver.path import path_constraints, path_values, violation
+from scmdao.maneuver.path import margins, path_constraints, path_values, violation
 from scmdao.trim.residuals import trim_residuals
 
 #: Parameters of the maneuver NLP, in order.
@@ -548,14 +548,9 @@ class ManeuverNLP:
             (self._n_points, n_path)
         )
         values = result.margins_by_row
-        groups = {
-            'fin_immersion': [0, 1, 2, 3],
-            'cavity_clearance': [4],
-            'planing_depth_ratio': [5],
-            'max_incidence': [6, 7],
-            'speed_band': [8],
-            'max_memory_rotation': [9],
-        }
+        groups = {}
+        for i, c in enumerate(self.path):
+            groups.setdefault(c.limit, []).append(i)
         for name, idx in groups.items():
             cons = [self.path[i] for i in idx]
             lo = np.array([c.lower for c in cons])[:, None]
@@ -612,16 +607,7 @@ class ManeuverNLP:
             controls={k: u[i] for i, k in enumerate(CONTROL_NAMES)},
             start_controls=dict(zip(CONTROL_NAMES, x[off : off + 6] * _U_SCALE)),
             end_controls=dict(zip(CONTROL_NAMES, x[off + 6 : off + 12] * _U_SCALE)),
-            margins={
-                'fin_immersion': path[0:4],
-                'cavity_clearance': path[4],
-                'planing_margin': path[5],
-                'incidence': path[6],
-                'sideslip': path[7],
-                'speed_change': path[8],
-                'memory_rotation': np.sqrt(np.maximum(path[9], 0.0)),
-                'planing_depth': depth,
-            },
+            margins={**margins(self.path, path), 'planing_depth': depth},
             trim_residual_norm=(float(np.linalg.norm(tr[:12])), float(np.linalg.norm(tr[12:]))),
             sensitivity={k: float(-lam_p[i]) for i, k in enumerate(PARAMETER_NAMES)},
             path_t=self.path_times(tf),
@@ -629,15 +615,7 @@ class ManeuverNLP:
             margins_by_row=path,
             path_violation=violation(self.path, path),
             node_violation=violation(self.path, node_path),
-            node_margins={
-                'fin_immersion': node_path[0:4],
-                'cavity_clearance': node_path[4],
-                'planing_margin': node_path[5],
-                'incidence': node_path[6],
-                'sideslip': node_path[7],
-                'speed_change': node_path[8],
-                'memory_rotation': np.sqrt(np.maximum(node_path[9], 0.0)),
-            },
+            node_margins=margins(self.path, node_path),
             vector=x,
             multipliers=(np.asarray(sol['lam_x']).ravel(), np.asarray(sol['lam_g']).ravel()),
         )

@@ -14,7 +14,7 @@ import openmdao.api as om
 from scmdao.core.options import declare_environment, declare_load_factor, declare_model_options
 from scmdao.dynamics.limits import DEFAULT_LIMITS, ControlLimits
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
-from scmdao.trim.solve import trim
+from scmdao.trim.solve import feasible_or_unconstrained_trim
 from scmdao.trim.trim_comp import TRIM_INPUTS
 
 _NOM = nominal_design()
@@ -99,19 +99,16 @@ class TrimSolve(om.ExplicitComponent):
         outputs.set_val(np.nan)
         design = {n: float(inputs[n][0]) for n in DESIGN_INPUTS}
         n = self.options['load_factor']
-        kw = dict(
-            load_factor=n,
-            env=self.options['environment'],
-            opts=self.options['model_options'],
-            limits=self.options['limits'],
-            raise_on_failure=False,
-        )
         try:
             # the lowest-thrust trim that meets S22-S25 where one exists; else the lowest-thrust
             # trim within the control limits alone, with its violations reported
-            r = trim(design, **kw)
-            if not r.success:
-                r = trim(design, constrained=False, **kw)
+            r = feasible_or_unconstrained_trim(
+                design,
+                load_factor=n,
+                env=self.options['environment'],
+                opts=self.options['model_options'],
+                limits=self.options['limits'],
+            )
         except ValueError as err:
             raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         if not r.success:

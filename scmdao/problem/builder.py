@@ -28,7 +28,7 @@ from scmdao.maneuver.solve import DEFAULT_INTERVALS
 from scmdao.performance.breguet import BreguetRange
 from scmdao.problem.case import CaseError, check_case
 from scmdao.trim.residuals import initial_guess, turn_rate
-from scmdao.trim.solve import TrimError, trim
+from scmdao.trim.solve import feasible_or_unconstrained_trim
 from scmdao.trim.trim_comp import TRIM_INPUTS, Trim
 
 #: Scaling references of the trim unknowns and residuals.
@@ -77,12 +77,9 @@ class TrimGroup(om.Group):
 def _trim_start(case, load_factor):
     """Start values of a trim's unknowns: the standalone lowest-thrust trim where it exists."""
     env = case.environment
-    for constrained in (True, False):
-        try:
-            r = trim(case.design, load_factor=load_factor, env=env, constrained=constrained)
-            return r.vector
-        except TrimError:
-            continue
+    r = feasible_or_unconstrained_trim(case.design, load_factor=load_factor, env=env)
+    if r.success:
+        return r.vector
     speed = case.design['speed']
     return initial_guess(speed, omega=turn_rate(speed, load_factor, env.gravity))
 
@@ -94,19 +91,14 @@ def _retrim_hook(case, conditions, limits):
         design = dict(case.design)
         design.update({n: float(prob.get_val(n)[0]) for n in case.bounds})
         for group, n in conditions:
-            for constrained in (True, False):
-                try:
-                    z = trim(
-                        design,
-                        load_factor=n,
-                        env=case.environment,
-                        limits=limits,
-                        constrained=constrained,
-                    ).vector
-                except (TrimError, ValueError):
-                    continue
-                _set_trim(prob, group, z, limits)
-                break
+            try:
+                r = feasible_or_unconstrained_trim(
+                    design, load_factor=n, env=case.environment, limits=limits
+                )
+            except ValueError:  # a sampled design the trim refuses
+                continue
+            if r.success:
+                _set_trim(prob, group, r.vector, limits)
         # each sample's maneuver is solved from a cold start, not from the previous sample's
         # solution: a sample's result then does not depend on which samples were evaluated
         # before it on this process, and a parallel search equals the serial one

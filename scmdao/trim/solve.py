@@ -270,10 +270,8 @@ def trim(
     omega = float(turn_rate(speed, load_factor, env.gravity))
     starts = [] if guess is None else [np.asarray(guess, float)]
     if multistart or guess is None:
-        for thrust, pitch, cav, fin in TRIM_STARTS if multistart else TRIM_STARTS[:1]:
-            z = initial_guess(speed, thrust=thrust, omega=omega)
-            z[1], z[10], z[12], z[14] = pitch, cav, fin, -fin
-            starts.append(z)
+        chosen = TRIM_STARTS if multistart else TRIM_STARTS[:1]
+        starts += [start_guess(speed, omega, start) for start in chosen]
     args = (d, p, speed, load_factor, omega, env, opts, limits, bool(constrained))
     results = [_solve(*args, z0) for z0 in starts]
     good = [r for r in results if r.success]
@@ -293,6 +291,53 @@ def trim(
             f'cavity_clearance and planing_margin <= 0); design {dict(d.as_dict())}'
         )
     return result
+
+
+def start_guess(speed, omega, start):
+    """
+    The 15 trim unknowns of one deterministic start.
+
+    Parameters
+    ----------
+    speed : float
+        V (m/s).
+    omega : float
+        Turn rate (rad/s).
+    start : tuple
+        ``(thrust, pitch, cavitator deflection, lifting-fin deflection)``, an entry of
+        `TRIM_STARTS`.
+
+    Returns
+    -------
+    ndarray
+        Shape (15,).
+    """
+    thrust, pitch, cav, fin = start
+    z = initial_guess(speed, thrust=thrust, omega=omega)
+    z[1], z[10], z[12], z[14] = pitch, cav, fin, -fin
+    return z
+
+
+def feasible_or_unconstrained_trim(design, **kwargs):
+    """
+    The lowest-thrust trim that meets S22-S25 where one exists; else the unconstrained one.
+
+    Parameters
+    ----------
+    design : Design or Mapping
+        The vehicle.
+    **kwargs
+        Further arguments of `trim` (not ``constrained`` or ``raise_on_failure``).
+
+    Returns
+    -------
+    TrimResult
+        The constrained trim if it succeeded; otherwise the trim under the residuals and the
+        control limits alone (its violations in ``constraints``, ``success`` False if that
+        did not converge either).
+    """
+    r = trim(design, raise_on_failure=False, **kwargs)
+    return r if r.success else trim(design, constrained=False, raise_on_failure=False, **kwargs)
 
 
 def _solve(d, p, speed, load_factor, omega, env, opts, limits, constrained, z0):
