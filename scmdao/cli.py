@@ -10,6 +10,7 @@ import numpy as np
 
 from scmdao.core.errors import InputError
 from scmdao.core.interrupt import RunInterrupted
+from scmdao.maneuver import DEFAULT_INTERVALS
 
 
 def _info(args):
@@ -193,7 +194,9 @@ def _maneuver(args):
     case = load_case(args.case)
     man = case.maneuver or {}
     heading = args.heading if args.heading is not None else man.get('heading_change_deg', 40.0)
-    intervals = args.intervals if args.intervals is not None else man.get('intervals', 40)
+    intervals = args.intervals
+    if intervals is None:
+        intervals = man.get('intervals', DEFAULT_INTERVALS)
     out = writable_dir('--out', args.out or os.path.join('out', f'{case.name}_maneuver'))
     from scmdao.maneuver.transcription import ManeuverError
 
@@ -504,7 +507,7 @@ def main(argv=None):
         '--intervals',
         type=_int_at_least('--intervals', 4),
         default=None,
-        help='grid intervals (>= 4, default 40)',
+        help=f'grid intervals (>= 4, default {DEFAULT_INTERVALS})',
     )
     p.add_argument('--out', default=None, help='output directory (default out/<case>_maneuver)')
     p.set_defaults(func=_maneuver)

@@ -5,6 +5,7 @@ import openmdao.api as om
 import pytest
 
 from scmdao.dynamics.limits import DEFAULT_LIMITS
+from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import maneuver
 from scmdao.maneuver.transcription import ManeuverError
@@ -121,20 +122,20 @@ def test_nominal_turn_uses_the_cavitator_to_its_limit(nominal):
 
 
 def test_grid_convergence_reduced(nominal):
-    """Reduced form of the grid check, in the default suite: 20 -> 40 intervals within 3 %."""
-    assert abs(maneuver(intervals=20).time - nominal.time) / nominal.time < 0.03
+    """
+    Reduced form of the grid check, in the default suite: doubling 30 -> 60 intervals.
+
+    The error of the transcription falls as 1 / N (bang-bang controls; docs/model.md 12.6), so
+    the change on doubling from 30 is twice that from 60: under 2 % here is the criterion below.
+    """
+    assert len(nominal.t) == DEFAULT_INTERVALS + 1 == 61
+    assert abs(maneuver(intervals=30).time - nominal.time) / nominal.time < 0.02
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason='doubling 40 -> 80 intervals changes T by 1.32 % on the current limits (docs/model.md '
-    '12.6): the default grid must move to about 60 intervals, with the rotation limit '
-    'recalibrated',
-)
-def test_grid_convergence_doubling_from_40(nominal):
-    """The criterion (docs/model.md 12.6): doubling 40 -> 80 intervals changes T by < 1 %."""
-    assert abs(maneuver(intervals=80).time - nominal.time) / nominal.time < 0.01
+def test_grid_convergence_doubling_from_the_default(nominal):
+    """The criterion (docs/model.md 12.6): doubling the default 60 -> 120 changes T by < 1 %."""
+    assert abs(maneuver(intervals=120).time - nominal.time) / nominal.time < 0.01
 
 
 def test_cli_maneuver_writes_json_and_plot(tmp_path):
@@ -175,3 +176,18 @@ def test_total_wall_time_bound_stops_the_cold_starts():
         maneuver(max_wall_time=1e-9)
     with pytest.raises(InputError, match='max_wall_time'):
         maneuver(max_wall_time=0.0)
+
+
+def test_one_cold_start_unless_more_are_asked_for():
+    """``starts=1`` (default) stops at the first converged start; ``starts=3`` keeps the fastest."""
+    from scmdao.maneuver.solve import START_LOAD_FACTORS
+
+    one = maneuver(intervals=20)
+    first = maneuver(intervals=20, start_load_factors=START_LOAD_FACTORS[:1])
+    # the first guess converges on the nominal: the default call is that one solve
+    assert one.time == first.time and one.iterations_total == first.iterations
+    three = maneuver(intervals=20, starts=3)
+    assert three.iterations_total > one.iterations_total
+    singles = [maneuver(intervals=20, start_load_factors=(n,)).time for n in START_LOAD_FACTORS]
+    assert three.time == pytest.approx(min(singles), rel=1e-9)
+    assert three.time <= one.time

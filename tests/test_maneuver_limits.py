@@ -53,16 +53,15 @@ BINDING = {
 }
 
 
-#: limits shown with the default cold starts; the others with one (the n = 1.5 turn trim)
+#: limits shown with the fastest of the three default cold starts (``starts=3``); the others
+#: with one (the n = 1.5 turn trim)
 ALL_STARTS = {'planing_depth_ratio'}
 
 
 def _solve(limits, design, env, name=None):
     kw = {} if env is None else {'env': env}
-    if name not in ALL_STARTS:
-        kw['start_load_factors'] = (1.5,)
-    r = maneuver(design or None, intervals=N, limits=limits, **kw)
-    kw.pop('start_load_factors', None)
+    start = {'starts': 3} if name in ALL_STARTS else {'start_load_factors': (1.5,)}
+    r = maneuver(design or None, intervals=N, limits=limits, **kw, **start)
     return r, maneuver_nlp(N, limits=limits, **kw).limit_activity(r)
 
 

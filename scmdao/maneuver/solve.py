@@ -2,9 +2,10 @@
 The minimum-time maneuver of a design: ``scmdao.api.maneuver``.
 
 The NLP is built once per (intervals, environment, options, limits) and cached; each call sets
-the design as NLP parameters. A cold solve tries a few starting guesses (a steady turn trim at
-several load factors between level-trim ends) and keeps the fastest converged one; a warm solve
-starts from a previous result's primal-dual point.
+the design as NLP parameters. A cold solve tries starting guesses (a steady turn trim at
+several load factors between level-trim ends) in turn until ``starts`` of them (default one)
+have converged, and keeps the fastest; a warm solve starts from a previous result's primal-dual
+point.
 
 One call is bounded in wall time as a whole (``max_wall_time``, default `MAX_WALL_TIME`), across
 its warm solve and its cold starts, besides IPOPT's own bounds per solve (`maneuver_nlp`'s
@@ -29,17 +30,20 @@ from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
 from scmdao.core.errors import integer, number
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import Design, make_design
+from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
 from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP
 from scmdao.trim.solve import TrimError, trim
 
-#: Load factors of the steady-turn trims used as cold-start guesses.
-START_LOAD_FACTORS = (1.2, 1.5, 2.0)
+#: Load factors of the steady-turn trims used as cold-start guesses, in the order tried. On the
+#: nominal, the A1 optimum and the 28 designs of benchmarks/data/a2_random_designs.json that trim,
+#: n = 1.5 first finds the fastest of the three in 24 of the 29 solved and is within 0.08 % in
+#: the other 5; with n = 2 second, the worst design costs 446 iterations, not 746 (docs/model.md
+#: 12.4).
+START_LOAD_FACTORS = (1.5, 2.0, 1.2)
 #: Load factors of the further cold starts tried only when every start above failed (faster
 #: turns than the default guesses; docs/model.md 12.4).
 FALLBACK_LOAD_FACTORS = (2.5, 3.0)
-#: Default number of grid intervals (docs/model.md, "Grid convergence").
-DEFAULT_INTERVALS = 40
 #: Default bound on the wall time of one `maneuver` call, all its solves and trims together (s).
 MAX_WALL_TIME = 300.0
 
@@ -205,6 +209,7 @@ def maneuver(
     fixed_time=None,
     warm_start=None,
     start_load_factors=START_LOAD_FACTORS,
+    starts=1,
     raise_on_failure=True,
     max_wall_time=MAX_WALL_TIME,
 ):
@@ -232,8 +237,13 @@ def maneuver(
     warm_start : ManeuverResult or None
         A previous solution (of the same intervals and limits) to start from.
     start_load_factors : sequence of float
-        Load factors of the cold-start guesses; if every one fails, the further guesses of
-        `FALLBACK_LOAD_FACTORS` are tried.
+        Load factors of the cold-start guesses, in the order they are tried; after them, the
+        further guesses of `FALLBACK_LOAD_FACTORS`.
+    starts : int
+        Number of converged cold starts to collect before keeping the fastest (default 1: the
+        first start that converges is the answer; the next guess is tried only when one fails).
+        More starts guard against a local minimum at the price of one solve each
+        (docs/model.md 12.4 says how often they change the answer).
     raise_on_failure : bool
         Raise `ManeuverError` if no solve converges (default); else return the last result.
     max_wall_time : float
@@ -256,6 +266,7 @@ def maneuver(
     d = _design(design, speed)
     heading_change_deg = number('heading_change_deg', heading_change_deg, positive=True)
     intervals = integer('intervals', intervals, minimum=4)
+    starts = integer('starts', starts, minimum=1)
     if fixed_time is not None:
         fixed_time = number('fixed_time', fixed_time, positive=True)
     max_wall_time = number('max_wall_time', max_wall_time, positive=True)
@@ -275,19 +286,18 @@ def maneuver(
     if not (results and results[-1].success) and not budget.hit:
         level = _level_trim(d, env, opts, limits, warm_start)
         tried = 0
-        for factors in (start_load_factors, FALLBACK_LOAD_FACTORS):
-            if any(r.success for r in results):
+        for n in (*start_load_factors, *FALLBACK_LOAD_FACTORS):
+            if sum(r.success for r in results) >= starts:
                 break
-            for n in factors:
-                if budget.hit or budget.left() <= 0.0:
-                    budget.hit = True
-                    break
-                try:
-                    turn = trim(d, load_factor=n, env=env, opts=opts, limits=limits.controls)
-                except TrimError:
-                    continue
-                tried += 1
-                attempt(nlp.initial_guess(level, turn.vector, d.speed, chi, time_guess=fixed_time))
+            if budget.hit or budget.left() <= 0.0:
+                budget.hit = True
+                break
+            try:
+                turn = trim(d, load_factor=n, env=env, opts=opts, limits=limits.controls)
+            except TrimError:
+                continue
+            tried += 1
+            attempt(nlp.initial_guess(level, turn.vector, d.speed, chi, time_guess=fixed_time))
         if not tried and not budget.hit:
             attempt(nlp.initial_guess(level, level, d.speed, chi, time_guess=fixed_time or 5.0))
     good = [r for r in results if r.success]

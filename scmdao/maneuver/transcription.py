@@ -26,6 +26,7 @@ from scmdao.dynamics.eom import implicit
 from scmdao.dynamics.states import CONTROL_NAMES, N_CONTROLS, N_STATES, STATE_INDEX, STATE_NAMES
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
+from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
 from scmdao.maneuver.path import margins, path_constraints, path_values, violation
 from scmdao.trim.residuals import trim_residuals
@@ -194,7 +195,7 @@ class ManeuverNLP:
 
     def __init__(
         self,
-        intervals=40,
+        intervals=DEFAULT_INTERVALS,
         env=DEFAULT_ENVIRONMENT,
         opts=DEFAULT_OPTIONS,
         limits=DEFAULT_MANEUVER_LIMITS,
