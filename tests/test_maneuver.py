@@ -191,3 +191,14 @@ def test_one_cold_start_unless_more_are_asked_for():
     singles = [maneuver(intervals=20, start_load_factors=(n,)).time for n in START_LOAD_FACTORS]
     assert three.time == pytest.approx(min(singles), rel=1e-9)
     assert three.time <= one.time
+
+
+def test_one_nlp_per_structure_however_it_is_asked_for():
+    from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
+    from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
+    from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
+    from scmdao.maneuver.solve import maneuver_nlp
+
+    nlp = maneuver_nlp(20)
+    assert maneuver_nlp(20, DEFAULT_ENVIRONMENT, DEFAULT_OPTIONS, DEFAULT_MANEUVER_LIMITS) is nlp
+    assert maneuver_nlp(intervals=20, limits=DEFAULT_MANEUVER_LIMITS) is nlp

@@ -48,7 +48,6 @@ FALLBACK_LOAD_FACTORS = (2.5, 3.0)
 MAX_WALL_TIME = 300.0
 
 
-@lru_cache(maxsize=8)
 def maneuver_nlp(
     intervals=DEFAULT_INTERVALS,
     env=DEFAULT_ENVIRONMENT,
@@ -80,6 +79,12 @@ def maneuver_nlp(
     ManeuverNLP
         The NLP.
     """
+    # one cache key per structure, however the arguments were passed
+    return _cached_nlp(intervals, env, opts, limits, max_iter, max_wall_time)
+
+
+@lru_cache(maxsize=8)
+def _cached_nlp(intervals, env, opts, limits, max_iter, max_wall_time):
     return ManeuverNLP(
         intervals, env=env, opts=opts, limits=limits, max_iter=max_iter, max_wall_time=max_wall_time
     )
@@ -248,8 +253,10 @@ def maneuver(
         Raise `ManeuverError` if no solve converges (default); else return the last result.
     max_wall_time : float
         Bound on the wall time of the whole call (s): the warm solve, the trims and every cold
-        start together (each solve has IPOPT's own bound too, `maneuver_nlp`). When it is spent
-        the running solve is stopped and no further start is tried; the error says so.
+        start together (each solve has IPOPT's own bound too, `maneuver_nlp`); the first call
+        for a problem structure also builds its NLP (cached), which the bound does not count.
+        When it is spent the running solve is stopped and no further start is tried; the error
+        says so.
 
     Returns
     -------
@@ -270,9 +277,10 @@ def maneuver(
     if fixed_time is not None:
         fixed_time = number('fixed_time', fixed_time, positive=True)
     max_wall_time = number('max_wall_time', max_wall_time, positive=True)
-    budget = _Budget(max_wall_time)
     chi = np.deg2rad(heading_change_deg)
     nlp = maneuver_nlp(intervals, env, opts, limits)
+    # the budget covers the solves and trims, not the one-off build of a new problem structure
+    budget = _Budget(max_wall_time)
     p = nlp.parameters(d.as_dict(), chi)
     results = []
 
