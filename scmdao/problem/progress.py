@@ -6,6 +6,8 @@ import time
 import numpy as np
 from openmdao.recorders.case_recorder import CaseRecorder
 
+from scmdao.core.violation import metadata_violation
+
 
 def constraint_violations(driver):
     """
@@ -19,28 +21,18 @@ def constraint_violations(driver):
     Returns
     -------
     dict
-        name -> (absolute violation in the constraint's units, violation / |ref|), both >= 0,
-        the maximum over the constraint's entries.
+        name -> (worst violation in the constraint's units, worst violation / |ref - ref0|),
+        both >= 0 (`scmdao.core.violation.metadata_violation`): 0 when the constraint holds,
+        inf when a value is NaN.
     """
     values = driver.get_constraint_values(driver_scaling=False)
-    out = {}
-    for name, meta in driver._cons.items():
-        v = np.atleast_1d(values[name]).astype(float)
-        viol = np.zeros_like(v)
-        if meta['equals'] is not None:
-            viol = np.abs(v - meta['equals'])
-        else:
-            if meta['lower'] is not None:
-                viol = np.maximum(viol, np.atleast_1d(meta['lower']) - v)
-            if meta['upper'] is not None:
-                viol = np.maximum(viol, v - np.atleast_1d(meta['upper']))
-        ref = meta['ref'] if meta['ref'] is not None else 1.0
-        rel = viol / np.abs(np.atleast_1d(ref))
-        out[name] = (
-            float(np.max(viol)) if viol.size else 0.0,
-            float(np.max(rel)) if rel.size else 0.0,
+    return {
+        name: (
+            metadata_violation(values[name], meta),
+            metadata_violation(values[name], meta, relative=True),
         )
-    return out
+        for name, meta in driver._cons.items()
+    }
 
 
 class ProgressRecorder(CaseRecorder):
