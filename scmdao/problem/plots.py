@@ -82,17 +82,15 @@ def _families(g, relations, con_names, equality):
     Group the constraint entries into families, one line of the history each.
 
     The equality constraints of a subsystem (a trim's residuals) are one family; every other
-    constraint is a family of its own (its worst entry).
+    constraint is a family of its own (its worst entry). Returns the families' worst ``g``, their
+    entry labels and their (subsystem, quantity) keys, by family label.
     """
     fam = {}
     for label, name in con_names.items():
         group, quantity = _split(name)
-        if equality[label]:
-            key = (group, '')
-        else:
-            key = (group, quantity)
+        key = (group, '') if equality[label] and group else (group, quantity)
         fam.setdefault(key, []).append(label)
-    out, rel, members, keys = {}, {}, {}, {}
+    out, members, keys = {}, {}, {}
     for (group, quantity), labels in fam.items():
         where = f'{_pretty(group)}: ' if group else ''
         if quantity == '':
@@ -108,10 +106,9 @@ def _families(g, relations, con_names, equality):
         label = f'{label} ({text})' if text else label
         with np.errstate(invalid='ignore'):
             out[label] = np.max(np.vstack([g[lb] for lb in labels]), axis=0)
-        rel[label] = text
         members[label] = labels
         keys[label] = (group, quantity)
-    return out, rel, members, keys
+    return out, members, keys
 
 
 def history_data(cases_sql):
@@ -130,21 +127,21 @@ def history_data(cases_sql):
         ``iteration`` (N,) index of each driver case in the order of the recorder's counter;
         ``counter`` (N,), ``names`` and ``stages`` (the case-name prefix, '' without one);
         ``success`` (N,) bool; ``failed`` indices of the cases with ``success == 0`` and
-        ``n_failed``; ``objective_name``, ``objective_units`` and ``objective`` (N,), NaN at
-        failed cases; ``constraints`` label -> (N,) normalized violation ``g`` of every
-        constraint entry (feasible where ``g <= 0``; `scmdao.core.violation.constraint_margin`
-        divided by the constraint's driver scaling ``1 / |total_scaler|``), NaN at failed cases,
-        with ``constraint_relations`` label -> text of its bound and ``constraint_names`` label
-        -> response name; ``families`` family label -> (N,) the largest ``g`` of its entries
-        (the equality constraints of a subsystem, a trim's residuals, are one family; any other
-        constraint is one), ``family_members`` family label -> its entry labels and
-        ``family_keys`` family label -> (subsystem, quantity); ``design`` label -> (N,)
+        ``n_failed``; ``objective_name``, ``objective_units`` and ``objective`` (N,), NaN at failed
+        cases; ``constraints`` label -> (N,) normalized violation ``g`` of every constraint entry
+        (feasible where ``g <= 0``; `scmdao.core.violation.constraint_margin` divided by the
+        constraint's driver scaling ``1 / |total_scaler|``), NaN at failed cases, with
+        ``constraint_relations`` label -> text of its bound and ``constraint_names`` label ->
+        response name; ``families`` family label -> (N,) the largest ``g`` of its entries (the
+        equality constraints of a subsystem, a trim's residuals, are one family; any other
+        constraint is one; NaN where an entry is NaN), ``family_members`` family label -> its entry
+        labels and ``family_keys`` family label -> (subsystem, quantity); ``design`` label -> (N,)
         normalized design variable ``(x - lower) / (upper - lower)``, NaN at failed cases, and
         ``failed_design`` label -> (n_failed,) the normalized design each failed case tried (a
         failed case's design variables are those of the attempted point; its outputs are not);
-        ``design_names`` label -> design-variable name; ``unknown_groups`` label -> subsystem,
-        for the design variables that are unknowns of a subsystem (named ``group.name``, the
-        trim unknowns), which `plot_history` draws apart.
+        ``design_names`` label -> design-variable name; ``unknown_groups`` label -> subsystem, for
+        the design variables that are unknowns of a subsystem (named ``group.name``, the trim
+        unknowns), which `plot_history` draws apart.
     """
     cr, cases = driver_cases(cases_sql)
     pm = cr.problem_metadata
@@ -209,7 +206,7 @@ def history_data(cases_sql):
             relations[label] = f'{rel}, /{_num(scale)}' if scale != 1.0 else rel
             con_names[label] = name
             equality[label] = bool(np.isfinite(eq[i]))
-    families, _, members, keys = _families(g, relations, con_names, equality)
+    families, members, keys = _families(g, relations, con_names, equality)
     out.update(
         {
             'constraints': g,
