@@ -14,10 +14,18 @@ from scmdao.cavity.cavity import (
     section_radius_rate,
 )
 from scmdao.cavity.cavity_comp import Cavity
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
+from scmdao.config import (
+    BREGUET_A0,
+    DEFAULT_ENVIRONMENT,
+    DEFAULT_LIMITS,
+    DEFAULT_OPTIONS,
+    PLANING_DEPTH_RATIO,
+    ControlLimits,
+    Environment,
+    ModelOptions,
+)
 from scmdao.dynamics.eom import casadi_functions, explicit, implicit
 from scmdao.dynamics.eom import state_derivative as _state_derivative
-from scmdao.dynamics.limits import DEFAULT_LIMITS, ControlLimits
 from scmdao.dynamics.loads import loads
 from scmdao.dynamics.states import (
     CONTROL_INDEX,
@@ -27,7 +35,7 @@ from scmdao.dynamics.states import (
     STATE_NAMES,
     STATES,
 )
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, ModelOptions, Vehicle, vehicle_from_design
+from scmdao.dynamics.vehicle import Vehicle, vehicle_from_design
 from scmdao.geometry.design import (
     DESIGN_VARIABLES,
     FIXED_PARAMETERS,
@@ -50,7 +58,7 @@ from scmdao.maps.plots import write_map_plots
 from scmdao.maps.reader import read_map
 from scmdao.maps.run import run_map
 from scmdao.maps.trim_solve_comp import TrimSolve
-from scmdao.performance.breguet import BREGUET_A0, BreguetRange, breguet_range
+from scmdao.performance.breguet import BreguetRange, breguet_range
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import Case, CaseError, case_from_dict, load_case
 from scmdao.problem.progress import ProgressRecorder
@@ -115,6 +123,7 @@ __all__ = [
     'BreguetRange',
     'MassProperties',
     'ModelOptions',
+    'PLANING_DEPTH_RATIO',
     'ProgressRecorder',
     'STATES',
     'STATE_INDEX',

@@ -1,8 +1,8 @@
 """OpenMDAO component: cavitation number and steady cavity at the fins and the afterbody."""
 
 from scmdao.cavity import cavity as cav
+from scmdao.config.options import declare_environment
 from scmdao.core.casadi_component import CasadiExplicitComponent
-from scmdao.core.options import declare_environment
 from scmdao.geometry.design import nominal_design
 
 _NOM = nominal_design()

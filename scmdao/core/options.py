@@ -1,37 +1,15 @@
-"""Option declarations shared by the scmdao components and groups."""
+"""The shared option declarations, defined in `scmdao.config.options` (re-exported here)."""
 
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT, Environment
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, ModelOptions
+from scmdao.config.options import (
+    declare_control_limits,
+    declare_environment,
+    declare_load_factor,
+    declare_model_options,
+)
 
-
-def declare_environment(options):
-    """Declare the ``environment`` option (an `Environment`, not recorded)."""
-    options.declare(
-        'environment',
-        types=Environment,
-        default=DEFAULT_ENVIRONMENT,
-        desc='depth, pressures and water properties',
-        recordable=False,
-    )
-
-
-def declare_model_options(options):
-    """Declare the ``model_options`` option (`ModelOptions`, not recorded)."""
-    options.declare(
-        'model_options',
-        types=ModelOptions,
-        default=DEFAULT_OPTIONS,
-        desc='modelling options (smoothing, fin wedge angle)',
-        recordable=False,
-    )
-
-
-def declare_load_factor(options):
-    """Declare the ``load_factor`` option: n of a level turn, 1 for straight level flight."""
-    options.declare(
-        'load_factor',
-        types=(int, float),
-        default=1.0,
-        lower=1.0,
-        desc='load factor n of the level turn; 1 for straight level flight',
-    )
+__all__ = [
+    'declare_control_limits',
+    'declare_environment',
+    'declare_load_factor',
+    'declare_model_options',
+]

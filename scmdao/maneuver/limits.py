@@ -3,7 +3,7 @@
 import math
 from dataclasses import dataclass, field, fields
 
-from scmdao.dynamics.limits import ControlLimits
+from scmdao.config.limits import PLANING_DEPTH_RATIO, ControlLimits
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ class ManeuverLimits:
     """
 
     controls: ControlLimits = field(default_factory=ControlLimits)
-    planing_depth_ratio: float = 0.3
+    planing_depth_ratio: float = PLANING_DEPTH_RATIO
     depth_excursion: float = 0.25
     speed_band: float = 0.05
     max_roll: float = 1.4

@@ -11,7 +11,7 @@ bound. A failed solve raises ``om.AnalysisError`` with IPOPT's status and the de
 import numpy as np
 import openmdao.api as om
 
-from scmdao.core.options import declare_environment, declare_model_options
+from scmdao.config.options import declare_environment, declare_model_options
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver

@@ -13,8 +13,8 @@ values.
 import numpy as np
 import openmdao.api as om
 
+from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS, DESIGN_VARIABLES
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver

@@ -11,8 +11,8 @@ quantities S22 to S25 are reported (and can be drawn as boundaries) also where t
 import numpy as np
 import openmdao.api as om
 
-from scmdao.core.options import declare_environment, declare_load_factor, declare_model_options
-from scmdao.dynamics.limits import DEFAULT_LIMITS, ControlLimits
+from scmdao.config.limits import DEFAULT_LIMITS, ControlLimits
+from scmdao.config.options import declare_environment, declare_load_factor, declare_model_options
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.trim.solve import feasible_or_unconstrained_trim
 from scmdao.trim.trim_comp import TRIM_INPUTS

@@ -3,8 +3,9 @@
 import numpy as np
 import openmdao.api as om
 
-#: a_0 = I_sp g ln(1 / (1 - r_mp)) (m/s); the reference's nominal figures give 999.97 m/s.
-BREGUET_A0 = 1000.0
+from scmdao.config.model_options import BREGUET_A0
+
+__all__ = ['BREGUET_A0', 'BreguetRange', 'breguet_range']
 
 
 def breguet_range(speed, mass, thrust, a0=BREGUET_A0):

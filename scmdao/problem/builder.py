@@ -12,15 +12,15 @@ import numpy as np
 import openmdao.api as om
 
 from scmdao.cavity.cavity_comp import Cavity
-from scmdao.core.options import (
+from scmdao.config.limits import DEFAULT_LIMITS
+from scmdao.config.model_options import DEFAULT_OPTIONS
+from scmdao.config.options import (
     declare_environment,
     declare_load_factor,
     declare_model_options,
 )
 from scmdao.core.parallel import world_comm
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
-from scmdao.dynamics.limits import DEFAULT_LIMITS
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver

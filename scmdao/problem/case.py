@@ -14,7 +14,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from scmdao.cavity.environment import Environment
+from scmdao.config.environment import Environment
 from scmdao.core.errors import InputError, integer, is_number, number
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 

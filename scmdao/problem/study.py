@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import openmdao.api as om
 
+from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
@@ -25,7 +26,6 @@ from scmdao.core.recording import (
     recorder_files,
     stamp_recorders,
 )
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
 from scmdao.geometry.mass import mass_properties
 from scmdao.performance.breguet import breguet_range

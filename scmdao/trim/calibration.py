@@ -12,16 +12,14 @@ from dataclasses import replace
 
 from scipy.optimize import brentq
 
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
+from scmdao.config.environment import DEFAULT_ENVIRONMENT
+from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.trim.solve import trim
 
 #: The reference's level-trim thrust of the nominal vehicle at 78 m/s (N).
 NOMINAL_THRUST = 18317.6
 #: The reference's range of the nominal vehicle (m).
 NOMINAL_RANGE = 638.7
-#: Breguet constant a_0 = I_sp g ln(1 / (1 - r_mp)) (m/s), S21.
-BREGUET_A0 = 1000.0
 
 
 def calibrate_fin_wedge(

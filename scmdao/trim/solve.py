@@ -13,10 +13,11 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
-from scmdao.dynamics.limits import DEFAULT_LIMITS
+from scmdao.config.environment import DEFAULT_ENVIRONMENT
+from scmdao.config.limits import DEFAULT_LIMITS
+from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.dynamics.loads import loads
-from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
+from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
 from scmdao.trim.residuals import (
     N_TRIM_RESIDUALS,

@@ -3,12 +3,12 @@
 import casadi as ca
 import numpy as np
 
-from scmdao.core.casadi_component import CasadiExplicitComponent
-from scmdao.core.options import (
+from scmdao.config.options import (
     declare_environment,
     declare_load_factor,
     declare_model_options,
 )
+from scmdao.core.casadi_component import CasadiExplicitComponent
 from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.trim.residuals import trim_residuals, turn_rate
