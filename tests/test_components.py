@@ -6,9 +6,11 @@ import pytest
 from scmdao.cavity import cavity as cav
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.cavity.environment import Environment
+from scmdao.config import registry
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.geometry.mass import mass_properties
 from scmdao.performance.breguet import BreguetRange
+from scmdao.trim.residuals import TRIM_SLICES
 from scmdao.trim.solve import trim
 from scmdao.trim.trim_comp import Trim
 from tests.partials import check_component_partials
@@ -51,20 +53,10 @@ def test_breguet_partials_and_nominal_figure():
 def _trim_values(z, design=None):
     mp = mass_properties(design)
     vals = dict(design or {})
-    vals.update(
-        {
-            'attitude': z[0:3],
-            'body_velocity': z[3:6],
-            'body_rates': z[6:9],
-            'thrust': z[9],
-            'cavitator_angle': z[10],
-            'fin_angles': z[11:15],
-            'x_cm': mp.x_cm,
-            'inertia_axial': mp.inertia_axial,
-            'inertia_transverse': mp.inertia_transverse,
-            'mass': mp.mass,
-        }
-    )
+    vals.update({name: z[sl] for name, sl in TRIM_SLICES.items()})
+    vals.update({q.name: getattr(mp, q.name) for q in registry.MASS_PROPERTIES})
+    speed = (design or {}).get('speed', 78.0)
+    vals['cavitation_number'] = cav.cavitation_number(speed, Environment())
     return vals
 
 

@@ -47,7 +47,7 @@ def loads(vehicle, state, control):
     rot = rotation_matrix(roll, pitch, yaw)
     up_body = (rot[2][0], rot[2][1], rot[2][2])
     speed = bk.norm(vel)
-    sigma = cav.cavitation_number(speed, env)
+    sigma = veh.sigma(speed)
     smooth = opts.smooth
 
     forces, moments = {}, {}

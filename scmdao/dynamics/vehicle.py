@@ -5,6 +5,7 @@ A vehicle ready for the equations of motion: design, mass properties, environmen
 problem can take the design as NLP parameters and differentiate through the mass model.
 """
 
+from scmdao.cavity.cavity import cavitation_number
 from scmdao.config.environment import DEFAULT_ENVIRONMENT, Environment
 from scmdao.config.model_options import DEFAULT_OPTIONS, FIN_WEDGE_HALF_ANGLE, ModelOptions
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
@@ -35,6 +36,9 @@ class Vehicle:
     mass_props : tuple or None
         ``(mass, x_cm, inertia_axial, inertia_transverse)`` to use instead of the mass model
         (for instance values coming from an upstream OpenMDAO component).
+    cavitation_number : float, expression or None
+        Cavitation number sigma_V at the design speed ``values['speed']`` to use instead of the
+        environment's (the output of an upstream cavity component); see `sigma`.
 
     Attributes
     ----------
@@ -46,7 +50,14 @@ class Vehicle:
         Mass properties about the nose.
     """
 
-    def __init__(self, values, env=DEFAULT_ENVIRONMENT, opts=DEFAULT_OPTIONS, mass_props=None):
+    def __init__(
+        self,
+        values,
+        env=DEFAULT_ENVIRONMENT,
+        opts=DEFAULT_OPTIONS,
+        mass_props=None,
+        cavitation_number=None,
+    ):
         if not isinstance(env, Environment):
             raise TypeError(f'env must be an Environment, got {type(env).__name__}')
         if not isinstance(opts, ModelOptions):
@@ -65,6 +76,28 @@ class Vehicle:
                 self.aft_radius,
             )
         self.mass, self.x_cm, self.inertia_axial, self.inertia_transverse = mass_props
+        self.cavitation_number = cavitation_number
+
+    def sigma(self, speed):
+        """
+        Cavitation number at a speed through the water, (S4).
+
+        With a given sigma_V at the design speed V it is sigma_V (V / speed)^2, equal to
+        (p_inf - p_c) / (0.5 rho_w speed^2) because sigma is proportional to 1 / speed^2.
+
+        Parameters
+        ----------
+        speed : float or expression
+            Speed of the cavitator (m/s).
+
+        Returns
+        -------
+        float or expression
+            sigma.
+        """
+        if self.cavitation_number is None:
+            return cavitation_number(speed, self.env)
+        return self.cavitation_number * (self.speed / speed) ** 2
 
     @property
     def fuselage_length(self):

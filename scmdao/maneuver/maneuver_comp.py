@@ -6,6 +6,12 @@ of the maneuver NLP for the design on the inputs. Its partials come from
 the same solve: by the envelope theorem dT*/dp = -lam_p (CasADi's ``calc_lam_p``), exact at a
 KKT point, because every design-dependent limit of the NLP is a constraint g(x, p) and none is a
 bound. A failed solve raises ``om.AnalysisError`` with IPOPT's status and the design.
+
+The NLP's parameters are the design, so the optimal control problem evaluates the mass model
+and the cavity inside (its -lam_p are total derivatives through them). The mass properties and
+the cavitation number are inputs all the same, connected from the geometry and cavity
+components: the component checks them against its internal evaluation
+(`scmdao.trim.couplings`), and their partials are zero.
 """
 
 import numpy as np
@@ -16,6 +22,7 @@ from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 from scmdao.maneuver.transcription import ManeuverError
+from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch
 
 _NOM = nominal_design()
 _INPUTS = DESIGN_INPUTS
@@ -84,6 +91,7 @@ class Maneuver(om.ExplicitComponent):
         """Declare inputs and outputs."""
         for n, (units, desc) in _INPUTS.items():
             self.add_input(n, val=_NOM[n], units=units, desc=desc)
+        add_coupling_inputs(self)
         self.add_output(
             'maneuver_time', val=5.0, units='s', desc='minimum time of the heading change, T_mocp'
         )
@@ -132,6 +140,13 @@ class Maneuver(om.ExplicitComponent):
             outputs.set_val(np.nan)
             return
         vals = self._values(inputs)
+        bad = coupling_mismatch(vals, self.options['environment'], inputs)
+        if bad:
+            outputs.set_val(np.nan)
+            raise om.AnalysisError(
+                f'{self.msginfo}: connected (value, internal value) {bad} differ from the '
+                f"maneuver's own mass and cavity model of design {vals}"
+            )
         if self.result is not None and vals == self._solved_at:
             # the same design as the last solve (OpenMDAO re-runs every component of the model,
             # e.g. for finite differences on other variables): nothing to solve

@@ -1,10 +1,11 @@
 """
 The OpenMDAO problem of a design-space map: one model evaluation per grid point.
 
-    design inputs (auto-IVC) -> geometry -> level_trim (solved) -> performance (range)
-                             -> maneuver (T_mocp) -> [turn_trim (solved)] -> maneuver_margin
+    design inputs (auto-IVC) -> geometry -> cavity -> level_trim (solved) [-> turn_trim (solved)]
+                             -> performance (range) -> maneuver (T_mocp) -> maneuver_margin
 
-Each trim is solved inside the model (`TrimSolve`), the maneuver by its own NLP (`Maneuver`,
+The model is the study's (`scmdao.problem.model.build_model`) with the trims solved inside it
+(`TrimSolve`) instead of by the driver, the maneuver by its own NLP (`Maneuver`,
 cold-started at every point so that a point's value does not depend on the order of the
 points). The two map variables are the samples of a `MapDriver`; the others stay at the case's
 values.
@@ -16,16 +17,12 @@ import openmdao.api as om
 from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError
 from scmdao.geometry.design import DESIGN_INPUTS, DESIGN_VARIABLES
-from scmdao.geometry.geometry_comp import GeometryMass
-from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import DEFAULT_INTERVALS
 from scmdao.maps.driver import MapDriver
 from scmdao.maps.margin_comp import ManeuverMargin
-from scmdao.maps.trim_solve_comp import TrimSolve
-from scmdao.performance.breguet import BreguetRange
+from scmdao.problem.model import DEFAULT_HEADING_CHANGE, build_model
 
-#: Heading change of the maneuver of a map whose case has no maneuver constraint (deg).
-DEFAULT_HEADING_CHANGE = 40.0
+__all__ = ['DEFAULT_HEADING_CHANGE', 'MapError', 'build_map_problem', 'map_grid', 'map_samples']
 
 
 class MapError(InputError):
@@ -162,7 +159,6 @@ def build_map_problem(
     om.Problem
         The set-up problem.
     """
-    env = case.environment
     man = case.maneuver or {}
     max_times = map_max_times(case, max_times)
     if not max_times or any(not np.isfinite(t) or t <= 0 for t in max_times):
@@ -177,37 +173,16 @@ def build_map_problem(
         val=[float(np.size(x_values)), float(np.size(y_values))],
         desc='number of grid values of the two map variables (nx, ny)',
     )
-    design = list(DESIGN_INPUTS)
-    model.add_subsystem('geometry', GeometryMass(), promotes=['*'])
-    model.add_subsystem(
-        'level_trim',
-        TrimSolve(load_factor=1.0, environment=env, model_options=model_options),
-        promotes_inputs=design,
+    maneuver = {'heading_change_deg': man.get('heading_change_deg', DEFAULT_HEADING_CHANGE)}
+    maneuver['intervals'] = man.get('intervals', DEFAULT_INTERVALS)
+    build_model(
+        model,
+        case,
+        model_options=model_options,
+        trims='solve',
+        maneuver=maneuver,
+        warm_start=False,
     )
-    model.add_subsystem(
-        'performance', BreguetRange(), promotes_inputs=['speed', 'mass'], promotes_outputs=['range']
-    )
-    model.connect('level_trim.thrust', 'performance.thrust')
-    model.add_subsystem(
-        'maneuver',
-        Maneuver(
-            heading_change_deg=man.get('heading_change_deg', DEFAULT_HEADING_CHANGE),
-            intervals=man.get('intervals', DEFAULT_INTERVALS),
-            warm_start=False,
-            environment=env,
-            model_options=model_options,
-        ),
-        promotes_inputs=design,
-        promotes_outputs=['maneuver_time'],
-    )
-    if case.turn_load_factor is not None:
-        model.add_subsystem(
-            'turn_trim',
-            TrimSolve(
-                load_factor=case.turn_load_factor, environment=env, model_options=model_options
-            ),
-            promotes_inputs=design,
-        )
     model.add_subsystem(
         'maneuver_margin',
         ManeuverMargin(n_limits=len(max_times)),

@@ -6,36 +6,50 @@ residuals as equality constraints. A design-space map evaluates designs without 
 here the trim is solved in the component by the standalone trim NLP (`scmdao.trim.solve.trim`):
 the lowest thrust under the residuals and the control limits only, so that the configurational
 quantities S22 to S25 are reported (and can be drawn as boundaries) also where they are violated.
+
+The NLP's parameters are the design, so it evaluates the mass model and the cavity inside; the
+mass properties and the cavitation number are inputs all the same, connected from the geometry
+and cavity components and checked against the internal evaluation (`scmdao.trim.couplings`).
 """
 
 import numpy as np
 import openmdao.api as om
 
-from scmdao.config.limits import DEFAULT_LIMITS, ControlLimits
-from scmdao.config.options import declare_environment, declare_load_factor, declare_model_options
+from scmdao.config import registry
+from scmdao.config.options import (
+    declare_control_limits,
+    declare_environment,
+    declare_load_factor,
+    declare_model_options,
+)
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
+from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch
+from scmdao.trim.residuals import TRIM_SLICES
 from scmdao.trim.solve import feasible_or_unconstrained_trim
 from scmdao.trim.trim_comp import TRIM_INPUTS
 
+
+def trim_solve_outputs():
+    """The constraint outputs of `TrimSolve`: the registry's, then the planing depth."""
+    cons = registry.applying(registry.CONFIGURATIONAL, registry.TRIM_SOLVE)
+    return (*cons, registry.by_name(registry.TRIM_OUTPUTS)['planing_depth'])
+
+
 _NOM = nominal_design()
 
-#: Outputs: name -> (shape, units, description): the trim unknowns, then S22 to S25.
-TRIM_SOLUTION = {
-    **TRIM_INPUTS,
-    'fin_immersion': (4, 'm', 'immersed span of each fin (S23: >= 0)'),
-    'cavity_clearance': (1, 'm', 'R_veh - r_c at the afterbody (S22: <= 0)'),
-    'planing_depth': (1, 'm', 'planing immersion depth h_p'),
-    'planing_margin': (1, 'm', 'h_p - 0.3 R_veh (S25: <= 0)'),
-}
-_SLICES = {
-    'attitude': slice(0, 3),
-    'body_velocity': slice(3, 6),
-    'body_rates': slice(6, 9),
-    'thrust': slice(9, 10),
-    'cavitator_angle': slice(10, 11),
-    'fin_angles': slice(11, 15),
-}
-#: Outputs with derivatives (the solution and the constraint values; not the diagnostics).
+
+def trim_solution():
+    """
+    The outputs with derivatives: name -> (shape, units, description).
+
+    The trim unknowns, then the registry's configurational constraints of the standalone trim
+    and the planing depth (not the diagnostics).
+    """
+    return {**TRIM_INPUTS, **{q.name: (q.shape, q.units, q.desc) for q in trim_solve_outputs()}}
+
+
+#: The outputs with derivatives of the registry as imported (see `trim_solution`).
+TRIM_SOLUTION = trim_solution()
 DIFFERENTIABLE = tuple(TRIM_SOLUTION)
 
 
@@ -57,19 +71,14 @@ class TrimSolve(om.ExplicitComponent):
         declare_load_factor(self.options)
         declare_environment(self.options)
         declare_model_options(self.options)
-        self.options.declare(
-            'limits',
-            types=ControlLimits,
-            default=DEFAULT_LIMITS,
-            desc='control bounds of the trim',
-            recordable=False,
-        )
+        declare_control_limits(self.options)
 
     def setup(self):
         """Declare inputs and outputs."""
         for n, (units, desc) in DESIGN_INPUTS.items():
             self.add_input(n, val=_NOM[n], units=units, desc=desc)
-        for n, (size, units, desc) in TRIM_SOLUTION.items():
+        add_coupling_inputs(self)
+        for n, (size, units, desc) in trim_solution().items():
             self.add_output(n, val=np.zeros(size), units=units, desc=desc)
         self.add_output('trim_residual_norm', val=0.0, desc='norm of the 13 trim residuals')
         self.add_output('trim_iterations', val=0.0, desc='IPOPT iterations of the trim')
@@ -77,7 +86,7 @@ class TrimSolve(om.ExplicitComponent):
     def setup_partials(self):
         """Declare finite-difference partials of the solution (see the class docstring)."""
         self.declare_partials(
-            list(DIFFERENTIABLE),
+            list(trim_solution()),
             list(DESIGN_INPUTS),
             method='fd',
             form='central',
@@ -99,6 +108,12 @@ class TrimSolve(om.ExplicitComponent):
         outputs.set_val(np.nan)
         design = {n: float(inputs[n][0]) for n in DESIGN_INPUTS}
         n = self.options['load_factor']
+        bad = coupling_mismatch(design, self.options['environment'], inputs)
+        if bad:
+            raise om.AnalysisError(
+                f'{self.msginfo}: connected (value, internal value) {bad} differ from the '
+                f"trim's own mass and cavity model of design {design}"
+            )
         try:
             # the lowest-thrust trim that meets S22-S25 where one exists; else the lowest-thrust
             # trim within the control limits alone, with its violations reported
@@ -116,11 +131,9 @@ class TrimSolve(om.ExplicitComponent):
                 f'{self.msginfo}: trim at n = {n:g} did not converge: IPOPT {r.status!r}, '
                 f'residual norm {r.residual_norm:.3e}; design {design}'
             )
-        for name, sl in _SLICES.items():
+        for name, sl in TRIM_SLICES.items():
             outputs[name] = r.vector[sl]
-        c = r.constraints
-        outputs['fin_immersion'] = [c[f'fin_immersion_{k}'] for k in range(1, 5)]
-        for name in ('cavity_clearance', 'planing_depth', 'planing_margin'):
-            outputs[name] = c[name]
+        for q in trim_solve_outputs():
+            outputs[q.name] = [r.constraints[e] for e in q.elements]
         outputs['trim_residual_norm'] = r.residual_norm
         outputs['trim_iterations'] = r.iterations

@@ -1,77 +1,29 @@
 """
 The assembled OpenMDAO problem of a case (SPEC section 8).
 
-    design (IVC) -> geometry -> cavity -> level_trim [-> turn_trim] -> range
-
-Every design variable and fixed parameter is promoted under its physical name; the trim unknowns
-live in each trim group (``level_trim.thrust``, ``turn_trim.attitude``, ...) and are driver
-design variables, with the trim residuals as equality constraints, as in the reference.
+The model is `scmdao.problem.model.build_model`'s (geometry -> cavity -> trims -> range [->
+maneuver]) under an IVC of the design. The trim unknowns live in each trim group
+(``level_trim.thrust``, ``turn_trim.attitude``, ...) and are driver design variables, with the
+trim residuals as equality constraints, as in the reference. Every name, scale and bound comes
+from `scmdao.config.registry`.
 """
 
 import numpy as np
 import openmdao.api as om
 
-from scmdao.cavity.cavity_comp import Cavity
+from scmdao.config import registry
 from scmdao.config.limits import DEFAULT_LIMITS
 from scmdao.config.model_options import DEFAULT_OPTIONS
-from scmdao.config.options import (
-    declare_environment,
-    declare_load_factor,
-    declare_model_options,
-)
 from scmdao.core.parallel import world_comm
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
 from scmdao.geometry.design import DESIGN_INPUTS
-from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver
-from scmdao.maneuver.solve import DEFAULT_INTERVALS
-from scmdao.performance.breguet import BreguetRange
 from scmdao.problem.case import CaseError, check_case
-from scmdao.trim.residuals import initial_guess, turn_rate
+from scmdao.problem.model import TrimGroup, build_model
+from scmdao.trim.residuals import CONTROL_SLICE, TRIM_SLICES, initial_guess, turn_rate
 from scmdao.trim.solve import feasible_or_unconstrained_trim
-from scmdao.trim.trim_comp import TRIM_INPUTS, Trim
 
-#: Scaling references of the trim unknowns and residuals.
-_TRIM_REF = {
-    'attitude': [1.0, 0.01, 1.0],
-    'body_velocity': [100.0, 1.0, 1.0],
-    'body_rates': 0.1,
-    'thrust': 1e4,
-    'cavitator_angle': 0.1,
-    'fin_angles': 0.01,
-}
-_RESIDUAL_REF = {
-    'force_residual': 1e3,
-    'moment_residual': 1e3,
-    'velocity_residual': 10.0,
-    'rate_residual': 0.1,
-    'sideslip': 10.0,
-}
-
-
-class TrimGroup(om.Group):
-    """A flight condition: its trim unknowns (an IVC) and its `Trim` component."""
-
-    def initialize(self):
-        """Declare options."""
-        declare_load_factor(self.options)
-        declare_environment(self.options)
-        declare_model_options(self.options)
-
-    def setup(self):
-        """Add the unknowns and the residual component."""
-        ivc = self.add_subsystem('unknowns', om.IndepVarComp(), promotes=['*'])
-        for n, (size, units, desc) in TRIM_INPUTS.items():
-            ivc.add_output(n, val=np.zeros(size), units=units, desc=desc)
-        self.add_subsystem(
-            'trim',
-            Trim(
-                load_factor=self.options['load_factor'],
-                environment=self.options['environment'],
-                model_options=self.options['model_options'],
-            ),
-            promotes=['*'],
-        )
+__all__ = ['TrimGroup', 'build_problem', 'operational_constraints']
 
 
 def _trim_start(case, load_factor):
@@ -118,42 +70,59 @@ def _set_trim(prob, group, z, limits):
     # IPOPT may end a hair outside a bound (its bound relaxation): start inside the driver's
     z = np.array(z, dtype=float)
     lo, hi = limits.bounds()
-    z[9:15] = np.clip(z[9:15], lo, hi)
-    prob.set_val(f'{group}.attitude', z[0:3])
-    prob.set_val(f'{group}.body_velocity', z[3:6])
-    prob.set_val(f'{group}.body_rates', z[6:9])
-    prob.set_val(f'{group}.thrust', z[9])
-    prob.set_val(f'{group}.cavitator_angle', z[10])
-    prob.set_val(f'{group}.fin_angles', z[11:15])
+    z[CONTROL_SLICE] = np.clip(z[CONTROL_SLICE], lo, hi)
+    for name, sl in TRIM_SLICES.items():
+        prob.set_val(f'{group}.{name}', z[sl])
+
+
+def _bound(value):
+    return list(value) if isinstance(value, tuple) else value
 
 
 def _add_trim_design(model, group, limits):
     lo, hi = limits.bounds()
-    model.add_design_var(
-        f'{group}.attitude',
-        lower=[-np.pi / 2, -0.5, -np.pi],
-        upper=[np.pi / 2, 0.5, np.pi],
-        ref=_TRIM_REF['attitude'],
-    )
-    model.add_design_var(
-        f'{group}.body_velocity',
-        lower=[1.0, -50.0, -50.0],
-        upper=[400.0, 50.0, 50.0],
-        ref=_TRIM_REF['body_velocity'],
-    )
-    model.add_design_var(f'{group}.body_rates', lower=-5.0, upper=5.0, ref=_TRIM_REF['body_rates'])
-    # thrust stays away from 0 so that the Breguet range (1/thrust) stays finite on any step
-    model.add_design_var(
-        f'{group}.thrust', lower=max(lo[0], 1000.0), upper=hi[0], ref=_TRIM_REF['thrust']
-    )
-    model.add_design_var(
-        f'{group}.cavitator_angle', lower=lo[1], upper=hi[1], ref=_TRIM_REF['cavitator_angle']
-    )
-    model.add_design_var(
-        f'{group}.fin_angles', lower=lo[2:], upper=hi[2:], ref=_TRIM_REF['fin_angles']
-    )
-    for name, ref in _RESIDUAL_REF.items():
-        model.add_constraint(f'{group}.{name}', equals=0.0, ref=ref)
+    for q in registry.TRIM_UNKNOWNS:
+        lower, upper = _bound(q.lower), _bound(q.upper)
+        if q.name in registry.CONTROL_UNKNOWNS:
+            sl = TRIM_SLICES[q.name]
+            c = slice(sl.start - CONTROL_SLICE.start, sl.stop - CONTROL_SLICE.start)
+            lim_lo, lim_hi = lo[c], hi[c]
+            if q.shape == 1:
+                lim_lo, lim_hi = lim_lo[0], lim_hi[0]
+            lower = lim_lo if q.lower is None else np.maximum(lim_lo, q.lower)
+            upper = lim_hi if q.upper is None else np.minimum(lim_hi, q.upper)
+        model.add_design_var(f'{group}.{q.name}', lower=lower, upper=upper, ref=_bound(q.ref))
+    for q in registry.TRIM_RESIDUALS:
+        model.add_constraint(f'{group}.{q.name}', equals=q.equals, ref=q.ref)
+
+
+def _add_constraint(model, name, q, lower=None, upper=None, ref=None):
+    lower = q.lower if lower is None else lower
+    upper = q.upper if upper is None else upper
+    model.add_constraint(name, lower=lower, upper=upper, ref=q.ref if ref is None else ref)
+
+
+def operational_constraints(case):
+    """
+    The operational constraints of a case's problem (`registry.OPERATIONAL_CONDITIONS`).
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+
+    Returns
+    -------
+    list of str
+        The maneuver time, and every constraint of the turn trim (its residuals, then its
+        configurational constraints), by problem name.
+    """
+    names = [registry.MANEUVER_TIME.name] if case.maneuver is not None else []
+    if case.turn_load_factor is not None:
+        group = registry.TURN_TRIM
+        names += [f'{group}.{q.name}' for q in registry.TRIM_RESIDUALS]
+        names += [f'{group}.{q.name}' for q in registry.trim_constraints(group)]
+    return names
 
 
 def build_problem(
@@ -197,7 +166,6 @@ def build_problem(
         If the case (possibly edited after loading) has bad bounds or driver settings.
     """
     check_case(case)
-    env = case.environment
     world = world_comm()
     parallel = world is not None
     if parallel and driver and case.driver['name'] != 'RandomRestart':
@@ -211,67 +179,38 @@ def build_problem(
     ivc = model.add_subsystem('design', om.IndepVarComp(), promotes=['*'])
     for n, (units, desc) in DESIGN_INPUTS.items():
         ivc.add_output(n, val=case.design[n], units=units, desc=desc)
-    model.add_subsystem('geometry', GeometryMass(), promotes=['*'])
-    model.add_subsystem('cavity', Cavity(environment=env), promotes=['*'])
-    conditions = [('level_trim', 1.0)]
-    if case.turn_load_factor is not None:
-        conditions.append(('turn_trim', case.turn_load_factor))
-    shared = [*DESIGN_INPUTS, 'mass', 'x_cm', 'inertia_axial', 'inertia_transverse']
-    for group, n in conditions:
-        model.add_subsystem(
-            group,
-            TrimGroup(load_factor=n, environment=env, model_options=model_options),
-            promotes_inputs=shared,
-        )
-    model.add_subsystem(
-        'performance', BreguetRange(), promotes_inputs=['speed', 'mass'], promotes_outputs=['range']
-    )
-    model.connect('level_trim.thrust', 'performance.thrust')
+    conditions = build_model(model, case, model_options=model_options, maneuver=case.maneuver)
 
     for n, (lo, hi) in case.bounds.items():
         model.add_design_var(n, lower=lo, upper=hi, ref0=lo, ref=hi)
     for group, _ in conditions:
         _add_trim_design(model, group, limits)
         if case.configurational:
-            model.add_constraint(f'{group}.fin_immersion', lower=0.0, ref=0.1)
-            model.add_constraint(f'{group}.planing_margin', upper=0.0, ref=0.01)
+            for q in registry.trim_constraints(group):
+                _add_constraint(model, f'{group}.{q.name}', q)
+    design_cons = registry.by_name(registry.DESIGN_CONSTRAINTS)
     if case.configurational:
-        model.add_constraint('cavity_clearance', upper=0.0, ref=0.01)
+        for q in registry.applying(registry.CONFIGURATIONAL, registry.VEHICLE):
+            _add_constraint(model, q.name, q)
         if 'fin_root_x' in case.bounds or {'cone_length', 'length', 'aft_length'} & set(
             case.bounds
         ):
-            model.add_constraint('fin_root_margin', lower=0.0, ref=1.0)
+            _add_constraint(model, 'fin_root_margin', design_cons['fin_root_margin'])
     if case.mass_bounds is not None:
-        model.add_constraint(
-            'mass', lower=case.mass_bounds[0], upper=case.mass_bounds[1], ref=150.0
-        )
+        lo, hi = case.mass_bounds
+        _add_constraint(model, 'mass', design_cons['mass'], lower=lo, upper=hi)
     for k, (lo, hi) in case.ratio_bounds.items():
         model.add_constraint(k, lower=lo, upper=hi)
     # minimize -range; the reference range sets the size of SLSQP's first steps (docs/drivers.md)
     model.add_objective('range', ref=-case.driver['objective_ref'])
-
     if case.maneuver is not None:
-        man = case.maneuver
-        model.add_subsystem(
-            'maneuver',
-            Maneuver(
-                heading_change_deg=man['heading_change_deg'],
-                intervals=man.get('intervals', DEFAULT_INTERVALS),
-                environment=env,
-                model_options=model_options,
-            ),
-            promotes_inputs=list(DESIGN_INPUTS),
-            promotes_outputs=['maneuver_time'],
-        )
-        model.add_constraint('maneuver_time', upper=man['max_time'], ref=man['max_time'])
+        t_max = case.maneuver['max_time']
+        model.add_constraint(registry.MANEUVER_TIME.name, upper=t_max, ref=t_max)
 
     if driver:
         drv = case.driver
         if drv['name'] == 'RandomRestart':
-            operational = ['maneuver_time'] if case.maneuver is not None else []
-            if case.turn_load_factor is not None:
-                operational += [f'turn_trim.{k}' for k in _RESIDUAL_REF]
-                operational += ['turn_trim.fin_immersion', 'turn_trim.planing_margin']
+            operational = operational_constraints(case)
             prob.driver = RandomRestartDriver(
                 optimizer='SLSQP',
                 maxiter=drv['maxiter'],

@@ -12,36 +12,27 @@ from collections import OrderedDict
 
 import numpy as np
 
+from scmdao.config import registry
 from scmdao.core import backend as bk
 from scmdao.dynamics.eom import implicit
 from scmdao.dynamics.kinematics import rotation_matrix
 from scmdao.dynamics.states import CONTROLS, STATES
 
-#: The trim unknowns: attitude, body velocity and rates, and the six controls.
+#: The trim unknowns by element name (attitude, body velocity and rates, and the six controls,
+#: the order of `registry.TRIM_UNKNOWNS`): name -> (units, description).
 TRIM_UNKNOWNS = OrderedDict(
-    [(n, STATES[n]) for n in ('roll', 'pitch', 'yaw', 'u', 'v', 'w', 'p', 'q', 'r')]
-    + list(CONTROLS.items())
+    (n, {**STATES, **CONTROLS}[n]) for n in registry.element_names(registry.TRIM_UNKNOWNS)
 )
 N_TRIM_UNKNOWNS = len(TRIM_UNKNOWNS)
+#: Index of each trim unknown by element name.
+TRIM_INDEX = {n: i for i, n in enumerate(TRIM_UNKNOWNS)}
+#: Slice of each group of `registry.TRIM_UNKNOWNS` (attitude, ..., fin_angles) in the vector.
+TRIM_SLICES = registry.slices(registry.TRIM_UNKNOWNS)
+#: The controls in the vector of trim unknowns.
+CONTROL_SLICE = slice(TRIM_INDEX['thrust'], N_TRIM_UNKNOWNS)
 
-#: The 13 residuals: name -> units.
-TRIM_RESIDUALS = OrderedDict(
-    [
-        ('force_x', 'N'),
-        ('force_y', 'N'),
-        ('force_z', 'N'),
-        ('moment_x', 'N*m'),
-        ('moment_y', 'N*m'),
-        ('moment_z', 'N*m'),
-        ('velocity_x', 'm/s'),
-        ('velocity_y', 'm/s'),
-        ('velocity_z', 'm/s'),
-        ('rate_x', 'rad/s'),
-        ('rate_y', 'rad/s'),
-        ('rate_z', 'rad/s'),
-        ('sideslip', 'm/s'),
-    ]
-)
+#: The 13 residuals by element name: name -> units (the order of `registry.TRIM_RESIDUALS`).
+TRIM_RESIDUALS = OrderedDict((e, q.units) for q in registry.TRIM_RESIDUALS for e in q.elements)
 N_TRIM_RESIDUALS = len(TRIM_RESIDUALS)
 
 
@@ -68,7 +59,13 @@ def turn_rate(speed, load_factor, gravity):
 
 def trim_state(unknowns):
     """The 12-entry state of a trim (position zero) from the 15 trim unknowns."""
-    return [0.0 * unknowns[0], 0.0 * unknowns[0], 0.0 * unknowns[0], *unknowns[:9]]
+    zero = 0.0 * unknowns[0]
+    return [zero, zero, zero, *unknowns[: CONTROL_SLICE.start]]
+
+
+def trim_control(unknowns):
+    """The six controls of a trim from the 15 trim unknowns."""
+    return list(unknowns[CONTROL_SLICE])
 
 
 def trim_residuals(vehicle, speed, omega, unknowns, heading=0.0):
@@ -94,7 +91,7 @@ def trim_residuals(vehicle, speed, omega, unknowns, heading=0.0):
         Residuals in `TRIM_RESIDUALS` order.
     """
     state = trim_state(unknowns)
-    control = list(unknowns[9:])
+    control = trim_control(unknowns)
     zero = [0.0 * unknowns[0]] * 12
     res = implicit(vehicle, zero, state, control)
     rot = rotation_matrix(unknowns[0], unknowns[1], unknowns[2])
@@ -127,9 +124,9 @@ def initial_guess(speed, thrust=1.0e4, omega=0.0):
         Shape (15,).
     """
     z = np.zeros(N_TRIM_UNKNOWNS)
-    z[3] = speed
-    z[8] = omega
-    z[9] = thrust
-    z[10] = 0.03
-    z[12], z[14] = 0.01, -0.01
+    z[TRIM_INDEX['u']] = speed
+    z[TRIM_INDEX['r']] = omega
+    z[TRIM_INDEX['thrust']] = thrust
+    z[TRIM_INDEX['cavitator_angle']] = 0.03
+    z[TRIM_INDEX['fin_angle_2']], z[TRIM_INDEX['fin_angle_4']] = 0.01, -0.01
     return z

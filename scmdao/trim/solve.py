@@ -13,25 +13,38 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from scmdao.config import registry
 from scmdao.config.environment import DEFAULT_ENVIRONMENT
-from scmdao.config.limits import DEFAULT_LIMITS
+from scmdao.config.limits import DEFAULT_LIMITS, PLANING_DEPTH_RATIO
 from scmdao.config.model_options import DEFAULT_OPTIONS
-from scmdao.dynamics.loads import loads
 from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
+from scmdao.trim.constraints import as_list, configuration_constraints
 from scmdao.trim.residuals import (
+    CONTROL_SLICE,
     N_TRIM_RESIDUALS,
     N_TRIM_UNKNOWNS,
+    TRIM_INDEX,
+    TRIM_SLICES,
     TRIM_UNKNOWNS,
     initial_guess,
     trim_residuals,
-    trim_state,
     turn_rate,
 )
 
+__all__ = [
+    'PARAMETER_NAMES',
+    'PLANING_DEPTH_RATIO',
+    'TRIM_STARTS',
+    'TrimError',
+    'TrimResult',
+    'configuration_constraints',
+    'feasible_or_unconstrained_trim',
+    'start_guess',
+    'trim',
+]
+
 PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS)
-#: Ratio of the largest allowed planing depth to the fuselage radius (S25).
-PLANING_DEPTH_RATIO = 0.3
 
 #: Deterministic starts of the lowest-thrust trim, as (thrust (N), pitch (rad), cavitator
 #: deflection (rad), lifting-fin deflection (rad)): the default wings-level guess, a high-thrust
@@ -45,43 +58,45 @@ TRIM_STARTS = (
     (2.5e4, 0.005, 0.0, 0.1),
 )
 
-_X_SCALE = np.array([1, 1, 1, 100, 1, 1, 1, 1, 1, 1e4, 1, 1, 1, 1, 1], dtype=float)
-_RES_SCALE = np.array([1e3] * 6 + [100.0] * 3 + [1.0] * 3 + [100.0])
+#: Scales of the NLP's unknowns and residual rows: value / scale (`registry` ``nlp_ref``).
+_X_SCALE = np.array(registry.flat(registry.TRIM_UNKNOWNS, 'scale'), dtype=float)
+_RES_SCALE = np.array(registry.flat(registry.TRIM_RESIDUALS, 'scale'), dtype=float)
+_THRUST = TRIM_INDEX['thrust']
 
 
 class TrimError(ValueError):
     """A trim that could not be found or is infeasible; the message names the reason."""
 
 
-def configuration_constraints(vehicle, unknowns):
-    """
-    Configurational quantities of a trim (SPEC S22 to S25), as a dict of expressions.
+def _constraint_rows():
+    """The configurational constraints of the trim NLP (the registry's, at build time)."""
+    return tuple(registry.applying(registry.CONFIGURATIONAL, registry.TRIM_SOLVE))
 
-    Parameters
-    ----------
-    vehicle : Vehicle
-        The vehicle.
-    unknowns : sequence
-        The 15 trim unknowns.
 
-    Returns
-    -------
-    dict
-        ``fin_immersion`` (4, m, must be >= 0, S23), ``cavity_clearance`` (R_veh - r_c at the
-        afterbody, m, must be <= 0, S22), ``planing_depth`` (h_p, m; S25 requires
-        h_p - 0.3 R_veh <= 0), ``planing_margin`` (h_p - 0.3 R_veh).
-    """
-    ld = loads(vehicle, trim_state(unknowns), list(unknowns[9:]))
-    return {
-        'fin_immersion': ld['fin_immersion'],
-        'cavity_clearance': ld['cavity_clearance'],
-        'planing_depth': ld['planing_depth'],
-        'planing_margin': ld['planing_depth'] - PLANING_DEPTH_RATIO * vehicle.radius,
-    }
+def _trim_nlp(env, opts, limits, constrained=True):
+    """The trim NLP of (environment, options, limits), with the registry's constraints."""
+    names = tuple(q.name for q in _constraint_rows()) if constrained else ()
+    return _build_trim_nlp(env, opts, limits, bool(constrained), names)
+
+
+def _unknown_bounds(limits):
+    """Bounds of the trim NLP's unknowns: the registry's NLP box, controls from the limits."""
+    lo_u, hi_u = limits.bounds()
+    lower, upper = [], []
+    for q in registry.TRIM_UNKNOWNS:
+        if q.name in registry.CONTROL_UNKNOWNS:
+            sl = slice(TRIM_SLICES[q.name].start - CONTROL_SLICE.start, None)
+            lower += list(lo_u[sl][: q.shape])
+            upper += list(hi_u[sl][: q.shape])
+            continue
+        for bounds, box, nlp_box in ((lower, q.lower, q.nlp_lower), (upper, q.upper, q.nlp_upper)):
+            v = box if nlp_box is None else nlp_box
+            bounds += list(v) if isinstance(v, tuple) else [v] * q.shape
+    return np.array(lower, dtype=float), np.array(upper, dtype=float)
 
 
 @lru_cache(maxsize=16)
-def _trim_nlp(env, opts, limits, constrained=True):
+def _build_trim_nlp(env, opts, limits, constrained, names):
     p = ca.SX.sym('p', len(PARAMETER_NAMES))
     speed = ca.SX.sym('speed')
     omega = ca.SX.sym('omega')
@@ -90,14 +105,12 @@ def _trim_nlp(env, opts, limits, constrained=True):
     veh = Vehicle({n: p[i] for i, n in enumerate(PARAMETER_NAMES)}, env=env, opts=opts)
     res = trim_residuals(veh, speed, omega, z)
     cc = configuration_constraints(veh, z)
+    rows = [q for q in _constraint_rows() if q.name in names]
     g_res = ca.vertcat(*[res[i] / _RES_SCALE[i] for i in range(N_TRIM_RESIDUALS)])
-    g_con = ca.vertcat(
-        *[f * 100.0 for f in cc['fin_immersion']],
-        cc['cavity_clearance'] * 100.0,
-        cc['planing_margin'] * 100.0,
-    )
-    g = ca.vertcat(g_res, g_con) if constrained else g_res
-    nlp = {'x': x, 'p': ca.vertcat(p, speed, omega), 'f': z[9] / 1e4, 'g': g}
+    # each constraint row is value / scale, and so are its bounds
+    g_con = [v * (1.0 / q.scale) for q in rows for v in as_list(cc[q.name], q.shape)]
+    g = ca.vertcat(g_res, *g_con) if constrained else g_res
+    nlp = {'x': x, 'p': ca.vertcat(p, speed, omega), 'f': z[_THRUST] / _X_SCALE[_THRUST], 'g': g}
     solver = ca.nlpsol(
         'trim',
         'ipopt',
@@ -113,13 +126,12 @@ def _trim_nlp(env, opts, limits, constrained=True):
             'ipopt.mu_strategy': 'adaptive',
         },
     )
-    lbg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.zeros(4), [-np.inf, -np.inf]])
-    ubg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.full(4, np.inf), [0.0, 0.0]])
-    if not constrained:
-        lbg, ubg = lbg[:N_TRIM_RESIDUALS], ubg[:N_TRIM_RESIDUALS]
-    lo, hi = limits.bounds()
-    lbx = np.concatenate([[-np.pi / 2, -np.pi / 3, -np.pi], [1.0, -50, -50], [-5, -5, -5], lo])
-    ubx = np.concatenate([[np.pi / 2, np.pi / 3, np.pi], [400.0, 50, 50], [5, 5, 5], hi])
+    lo = [-np.inf if q.lower is None else q.lower for q in rows for _ in range(q.shape)]
+    hi = [np.inf if q.upper is None else q.upper for q in rows for _ in range(q.shape)]
+    scale = [q.scale for q in rows for _ in range(q.shape)]
+    lbg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.divide(lo, scale)])
+    ubg = np.concatenate([np.zeros(N_TRIM_RESIDUALS), np.divide(hi, scale)])
+    lbx, ubx = _unknown_bounds(limits)
     return solver, lbg, ubg, lbx / _X_SCALE, ubx / _X_SCALE
 
 
@@ -315,7 +327,8 @@ def start_guess(speed, omega, start):
     """
     thrust, pitch, cav, fin = start
     z = initial_guess(speed, thrust=thrust, omega=omega)
-    z[1], z[10], z[12], z[14] = pitch, cav, fin, -fin
+    z[TRIM_INDEX['pitch']], z[TRIM_INDEX['cavitator_angle']] = pitch, cav
+    z[TRIM_INDEX['fin_angle_2']], z[TRIM_INDEX['fin_angle_4']] = fin, -fin
     return z
 
 
@@ -352,13 +365,17 @@ def _solve(d, p, speed, load_factor, omega, env, opts, limits, constrained, z0):
     veh = Vehicle(d.as_dict(), env=env, opts=opts)
     res = np.array([float(r) for r in trim_residuals(veh, speed, omega, list(z))])
     cc = configuration_constraints(veh, list(z))
-    cons = {f'fin_immersion_{i + 1}': float(v) for i, v in enumerate(cc['fin_immersion'])}
-    cons.update({k: float(cc[k]) for k in ('cavity_clearance', 'planing_depth', 'planing_margin')})
-    feasible = (
-        min(cons[f'fin_immersion_{i}'] for i in range(1, 5)) >= -1e-9
-        and cons['cavity_clearance'] <= 1e-9
-        and cons['planing_margin'] <= 1e-9
-    )
+    cons, feasible = {}, True
+    for q in _constraint_rows():
+        for name, v in zip(q.elements, as_list(cc[q.name], q.shape), strict=True):
+            cons[name] = float(v)
+            feasible &= (q.lower is None or v >= q.lower - 1e-9) and (
+                q.upper is None or v <= q.upper + 1e-9
+            )
+        if q.name == 'cavity_clearance':  # h_p is reported next to S22, before its margin
+            cons['planing_depth'] = float(cc['planing_depth'])
+    cons.setdefault('planing_depth', float(cc['planing_depth']))
+    feasible = bool(feasible)
     resnorm = float(np.linalg.norm(res))
     ok = bool(stats['success']) and (feasible or not constrained) and resnorm < 1e-6
     return TrimResult(
