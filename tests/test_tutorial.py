@@ -8,7 +8,12 @@ from pathlib import Path
 import openmdao.api as om
 import pytest
 
+from scmdao.cavity.cavity import cavitation_number, section_radius
+from scmdao.config import DEFAULT_ENVIRONMENT
+from scmdao.config.registry import CONFIGURATIONAL, by_name
+from scmdao.geometry.design import nominal_design
 from scmdao.trim.calibration import NOMINAL_RANGE
+from scmdao.trim.constraints import EXPRESSIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIAL = ROOT / 'docs' / 'tutorial.md'
@@ -23,8 +28,8 @@ def python_blocks(text):
 def test_tutorial_blocks_are_found():
     blocks = python_blocks(TUTORIAL.read_text())
     assert len(blocks) >= 10
-    # the exercises (section 7) hold no code that has to run
-    exercises = TUTORIAL.read_text().split('## 7. Exercises', 1)[1]
+    # the exercises (section 8) hold no code that has to run
+    exercises = TUTORIAL.read_text().split('## 8. Exercises', 1)[1]
     assert python_blocks(exercises) == []
 
 
@@ -54,3 +59,13 @@ def test_tutorial_runs(tmp_path, monkeypatch):
     assert len(ns['history']) == len(cr.list_cases('driver', recurse=False, out_stream=None))
     assert ns['history'][-1, 1] == pytest.approx(ns['optimum_range'], rel=1e-12)
     assert os.getcwd() == str(tmp_path)
+
+    # section 7: the added constraint is constrained, right and gone again afterwards
+    assert ns['new_constraints']['level_trim.fin_station_clearance']['lower'] == 0.0
+    d = nominal_design()
+    sigma = cavitation_number(d['speed'], DEFAULT_ENVIRONMENT)
+    r_fin = section_radius(d['cavitator_diameter'], sigma, d['fin_root_x'])
+    assert ns['clearance_value'] == pytest.approx(r_fin - d['radius'], rel=1e-9)
+    assert ns['clearance_partials_error'] < 1e-6  # central differences
+    assert 'fin_station_clearance' not in by_name(CONFIGURATIONAL)
+    assert 'fin_station_clearance' not in EXPRESSIONS

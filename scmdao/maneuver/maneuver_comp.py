@@ -8,10 +8,10 @@ KKT point, because every design-dependent limit of the NLP is a constraint g(x, 
 bound. A failed solve raises ``om.AnalysisError`` with IPOPT's status and the design.
 
 The NLP's parameters are the design, so the optimal control problem evaluates the mass model
-and the cavity inside (its -lam_p are total derivatives through them). The mass properties and
-the cavitation number are inputs all the same, connected from the geometry and cavity
-components: the component checks them against its internal evaluation
-(`scmdao.trim.couplings`), and their partials are zero.
+and the cavity inside (its -lam_p are total derivatives through them). With the option
+``couplings`` (which `build_model` sets) the mass properties and the cavitation number are
+inputs all the same, connected from the geometry and cavity components: the component checks
+them against its internal evaluation (`scmdao.trim.couplings`), and their partials are zero.
 """
 
 import numpy as np
@@ -22,7 +22,7 @@ from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 from scmdao.maneuver.transcription import ManeuverError
-from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch
+from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch, declare_couplings
 
 _NOM = nominal_design()
 _INPUTS = DESIGN_INPUTS
@@ -79,6 +79,7 @@ class Maneuver(om.ExplicitComponent):
         )
         declare_environment(self.options)
         declare_model_options(self.options)
+        declare_couplings(self.options)
         self.options.declare(
             'limits',
             types=ManeuverLimits,
@@ -140,7 +141,7 @@ class Maneuver(om.ExplicitComponent):
             outputs.set_val(np.nan)
             return
         vals = self._values(inputs)
-        bad = coupling_mismatch(vals, self.options['environment'], inputs)
+        bad = coupling_mismatch(self, vals, self.options['environment'], inputs)
         if bad:
             outputs.set_val(np.nan)
             raise om.AnalysisError(

@@ -12,9 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from scmdao.config import registry
 from scmdao.core import backend as bk
 from scmdao.dynamics.loads import loads
 from scmdao.dynamics.states import N_CONTROLS, STATE_INDEX
+from scmdao.trim.constraints import as_list, constraint_values
 
 
 @dataclass(frozen=True)
@@ -66,37 +68,22 @@ def path_constraints(limits):
     """
     inc = limits.max_incidence
     band = limits.speed_band
+    # the configurational constraints of the registry that apply along the path, then the
+    # maneuver's own limits
     rows = [
         PathConstraint(
-            f'fin_immersion_{i + 1}',
-            'm',
-            0.01,
-            0.0,
-            np.inf,
-            f'immersion of fin {i + 1} (S23)',
-            'fin_immersion',
+            element,
+            q.units,
+            q.scale,
+            -np.inf if q.lower is None else q.lower,
+            np.inf if q.upper is None else q.upper,
+            q.desc if q.shape == 1 else f'{q.desc}, entry {k + 1}',
+            q.limit,
         )
-        for i in range(4)
+        for q in registry.applying(registry.CONFIGURATIONAL, registry.MANEUVER_PATH)
+        for k, element in enumerate(q.elements)
     ]
     rows += [
-        PathConstraint(
-            'cavity_clearance',
-            'm',
-            0.01,
-            -np.inf,
-            0.0,
-            'R_veh - r_c at the afterbody (S22)',
-            'cavity_clearance',
-        ),
-        PathConstraint(
-            'planing_margin',
-            'm',
-            0.01,
-            -np.inf,
-            0.0,
-            'h_p - 0.3 R_veh at the afterbody (S25)',
-            'planing_depth_ratio',
-        ),
         PathConstraint(
             'incidence',
             'rad',
@@ -164,10 +151,10 @@ def path_values(vehicle, state, speed, limits):
     # memory time of the afterbody section, tau_a = x_a / |v|: the body axis turns by
     # |w_perp| tau_a while the cavity there keeps the position it was formed at
     tau_a_sq = vehicle.afterbody_x**2 / (u * u + v * v + w * w)
-    values = [
-        *ld['fin_immersion'],
-        ld['cavity_clearance'],
-        ld['planing_depth'] - limits.planing_depth_ratio * vehicle.radius,
+    configurational = constraint_values(vehicle, ld, registry.MANEUVER_PATH, limits)
+    shapes = {q.name: q.shape for q in registry.CONFIGURATIONAL}
+    values = [v for n, value in configurational.items() for v in as_list(value, shapes[n])]
+    values += [
         bk.atan2(w, u),
         bk.atan2(v, u),
         bk.sqrt(u * u + v * v + w * w) / speed - 1.0,

@@ -7,9 +7,10 @@ here the trim is solved in the component by the standalone trim NLP (`scmdao.tri
 the lowest thrust under the residuals and the control limits only, so that the configurational
 quantities S22 to S25 are reported (and can be drawn as boundaries) also where they are violated.
 
-The NLP's parameters are the design, so it evaluates the mass model and the cavity inside; the
-mass properties and the cavitation number are inputs all the same, connected from the geometry
-and cavity components and checked against the internal evaluation (`scmdao.trim.couplings`).
+The NLP's parameters are the design, so it evaluates the mass model and the cavity inside. With
+the option ``couplings`` (which `build_model` sets) the mass properties and the cavitation
+number are inputs all the same, connected from the geometry and cavity components and checked
+against the internal evaluation (`scmdao.trim.couplings`).
 """
 
 import numpy as np
@@ -23,7 +24,7 @@ from scmdao.config.options import (
     declare_model_options,
 )
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
-from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch
+from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch, declare_couplings
 from scmdao.trim.residuals import TRIM_SLICES
 from scmdao.trim.solve import feasible_or_unconstrained_trim
 from scmdao.trim.trim_comp import TRIM_INPUTS
@@ -72,6 +73,7 @@ class TrimSolve(om.ExplicitComponent):
         declare_environment(self.options)
         declare_model_options(self.options)
         declare_control_limits(self.options)
+        declare_couplings(self.options)
 
     def setup(self):
         """Declare inputs and outputs."""
@@ -108,7 +110,7 @@ class TrimSolve(om.ExplicitComponent):
         outputs.set_val(np.nan)
         design = {n: float(inputs[n][0]) for n in DESIGN_INPUTS}
         n = self.options['load_factor']
-        bad = coupling_mismatch(design, self.options['environment'], inputs)
+        bad = coupling_mismatch(self, design, self.options['environment'], inputs)
         if bad:
             raise om.AnalysisError(
                 f'{self.msginfo}: connected (value, internal value) {bad} differ from the '

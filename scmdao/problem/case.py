@@ -14,6 +14,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from scmdao.config import registry
 from scmdao.config.environment import Environment
 from scmdao.core.errors import InputError, integer, is_number, number
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
@@ -29,14 +30,9 @@ _TOP_KEYS = {
     'driver',
     'sweep',
 }
-_CONSTRAINT_KEYS = {
-    'configurational',
-    'mass',
-    'cone_length_ratio',
-    'aft_length_ratio',
-    'turn',
-    'maneuver',
-}
+#: The design constraints bounded by a case file (registry entries); the mass has its own field.
+_RATIOS = tuple(n for n in registry.CASE_BOUNDED if n != 'mass')
+_CONSTRAINT_KEYS = {'configurational', 'turn', 'maneuver', *registry.CASE_BOUNDED}
 _DRIVER_KEYS = {
     'name',
     'maxiter',
@@ -243,11 +239,15 @@ def case_from_dict(data, name='case', source=None):
     if mass is not None and mass[0] <= 0.0:
         raise CaseError(f'constraints.mass lower bound {mass[0]} kg must be > 0')
     ratios = {}
-    for k in ('cone_length_ratio', 'aft_length_ratio'):
+    design_cons = registry.by_name(registry.DESIGN_CONSTRAINTS)
+    for k in _RATIOS:
         if k in con_t:
             lo, hi = _pair(f'constraints.{k}', con_t[k])
-            if not 0.0 < lo <= hi < 1.0:
-                raise CaseError(f'constraints.{k} = [{lo}, {hi}] must lie inside (0, 1)')
+            q = design_cons[k]
+            if not q.lower < lo <= hi < q.upper:
+                raise CaseError(
+                    f'constraints.{k} = [{lo}, {hi}] must lie inside ({q.lower:g}, {q.upper:g})'
+                )
             ratios[k] = (lo, hi)
     turn = None
     if 'turn' in con_t:

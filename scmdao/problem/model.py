@@ -118,7 +118,11 @@ def build_model(
             model.add_subsystem(group, comp, promotes_inputs=list(SHARED_INPUTS))
         else:
             comp = TrimSolve(
-                load_factor=n, environment=env, model_options=model_options, limits=limits
+                load_factor=n,
+                environment=env,
+                model_options=model_options,
+                limits=limits,
+                couplings=True,
             )
             model.add_subsystem(group, comp, promotes_inputs=list(SHARED_INPUTS))
     model.add_subsystem(
@@ -132,6 +136,7 @@ def build_model(
                 heading_change_deg=maneuver.get('heading_change_deg', DEFAULT_HEADING_CHANGE),
                 intervals=maneuver.get('intervals', DEFAULT_INTERVALS),
                 warm_start=warm_start,
+                couplings=True,
                 environment=env,
                 model_options=model_options,
             ),

@@ -21,18 +21,33 @@ from scmdao.geometry.mass import mass_properties
 COUPLING_RTOL = 1e-4
 
 
+def declare_couplings(options):
+    """Declare the ``couplings`` option of a component that evaluates its physics internally."""
+    options.declare(
+        'couplings',
+        types=bool,
+        default=False,
+        desc='take the mass properties and the cavitation number as inputs (connected from '
+        'the geometry and cavity components) and check them against the internal evaluation',
+    )
+
+
 def add_coupling_inputs(comp):
-    """Declare the coupling variables as inputs of a component (in its ``setup``)."""
+    """Declare the coupling variables as inputs of a component, if its option asks for them."""
+    if not comp.options['couplings']:
+        return
     for q in registry.COUPLINGS:
         comp.add_input(q.name, val=q.val, units=q.units, desc=f'{q.desc}, from {q.component}')
 
 
-def coupling_mismatch(design, env, inputs):
+def coupling_mismatch(comp, design, env, inputs):
     """
     The coupling inputs that differ from the internal evaluation of a design.
 
     Parameters
     ----------
+    comp : om.ExplicitComponent
+        The component (nothing to check without its ``couplings`` option).
     design : Mapping
         Design variables and fixed parameters by name.
     env : Environment
@@ -43,8 +58,11 @@ def coupling_mismatch(design, env, inputs):
     Returns
     -------
     dict
-        name -> (connected, internal) of every coupling off by more than `COUPLING_RTOL`.
+        name -> (connected, internal) of every coupling off by more than `COUPLING_RTOL`
+        (empty for a component without coupling inputs).
     """
+    if not comp.options['couplings']:
+        return {}
     mp = mass_properties(design)
     internal = {q.name: getattr(mp, q.name) for q in registry.MASS_PROPERTIES}
     internal[registry.CAVITATION_NUMBER.name] = cavitation_number(design['speed'], env)
