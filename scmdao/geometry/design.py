@@ -10,31 +10,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: The design vector of the reference (its eq. 23): name -> (symbol, units, description).
-DESIGN_VARIABLES = OrderedDict(
-    [
-        ('cavitator_diameter', ('d_c', 'm', 'diameter of the disk cavitator at the nose')),
-        ('fin_span', ('L_fin', 'm', 'span of each of the four fins')),
-        (
-            'fin_root_x',
-            ('x_fin', 'm', 'station of the fin root (hydrodynamic centre), aft of nose'),
-        ),
-        ('radius', ('R_veh', 'm', 'radius of the cylindrical fuselage')),
-        ('length', ('L_veh', 'm', 'overall vehicle length')),
-        ('cone_length', ('L_cone', 'm', 'length of the nose cone (frustum)')),
-        ('aft_length', ('L_aft', 'm', 'length of the aft tube')),
-        ('speed', ('V', 'm/s', 'speed of straight level flight')),
-    ]
-)
+from scmdao.config import registry
+
+#: The design vector of the reference (its eq. 23): name -> (symbol, units, description), from
+#: `scmdao.config.registry.DESIGN`.
+DESIGN_VARIABLES = OrderedDict((q.name, (q.symbol, q.units, q.desc)) for q in registry.DESIGN)
 
 #: Fixed data of the nominal vehicle that is not in the design vector: name -> (units, desc).
-FIXED_PARAMETERS = OrderedDict(
-    [
-        ('nose_radius', ('m', 'radius of the cone at the nose')),
-        ('aft_radius', ('m', 'radius of the aft tube')),
-        ('fin_chord', ('m', 'chord (width) of each fin')),
-    ]
-)
+FIXED_PARAMETERS = OrderedDict((q.name, (q.units, q.desc)) for q in registry.FIXED)
 
 #: Every design variable and fixed parameter: name -> (units, description), as the OpenMDAO
 #: components declare them.
@@ -43,19 +26,8 @@ DESIGN_INPUTS = OrderedDict(
     + [(n, (u, d)) for n, (u, d) in FIXED_PARAMETERS.items()]
 )
 
-_NOMINAL = {
-    'cavitator_diameter': 0.08,
-    'fin_span': 0.2,
-    'fin_root_x': 3.87,
-    'radius': 0.1,
-    'length': 4.0,
-    'cone_length': 1.2,
-    'aft_length': 0.08,
-    'speed': 78.0,
-    'nose_radius': 0.02,
-    'aft_radius': 0.05,
-    'fin_chord': 0.1,
-}
+#: The nominal vehicle (SPEC Table I), from the registry's values.
+_NOMINAL = {q.name: q.val for q in (*registry.DESIGN, *registry.FIXED)}
 
 #: Nominal vehicle mass (SPEC Table I) used to fit the uniform density of the mass model.
 NOMINAL_MASS = 150.0
