@@ -27,43 +27,12 @@ prefix, and `stage_summary` holds a per-stage table. The driver works on any Ope
 with bounded design variables; the operational constraints are named by option.
 """
 
-import traceback
-
 import numpy as np
 import openmdao.api as om
-from openmdao.core.driver import RecordingDebugging
 from openmdao.utils.mpi import MPI
 
-
-class FailureRecording:
-    """
-    Driver mixin: a model evaluation that raises ``om.AnalysisError`` is recorded as failed.
-
-    OpenMDAO's recorders take ``success`` and ``msg`` from the driver's recorder metadata, which
-    ScipyOptimizeDriver leaves at ``success=1``; this mixin sets them from the evaluation.
-    """
-
-    _metadata = {'success': 1, 'msg': ''}
-
-    def _run_solve_nonlinear(self):
-        try:
-            out = super()._run_solve_nonlinear()
-        except om.AnalysisError:
-            self._metadata = {'success': 0, 'msg': traceback.format_exc()}
-            self._problem().model._clear_iprint()
-            self._on_evaluation(failure=True)
-            raise
-        self._metadata = {'success': 1, 'msg': ''}
-        self._on_evaluation(failure=False)
-        return out
-
-    def _on_evaluation(self, failure):
-        """Hook called after every model evaluation."""
-
-    def _get_recorder_metadata(self, case_name):
-        meta = dict(self._metadata)
-        meta['name'] = case_name
-        return meta
+from scmdao.drivers.openmdao_adapter import FailureRecording
+from scmdao.drivers.restart_options import CASE_OPTIONS, DESCRIPTIONS, check_positive
 
 
 class RecordingScipyOptimizeDriver(FailureRecording, om.ScipyOptimizeDriver):
@@ -92,7 +61,6 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         super().__init__(**kwargs)
         self.stage_summary = {}
         self.radius_used = None
-        self._metadata = {'success': 1, 'msg': ''}
         self._stage = None
         self._switches = None
         self._best_first = None
@@ -101,25 +69,20 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._color = 0
         self._num_colors = 1
         self._record_here = True
+        self._recorders = []
 
-    def _declare_options(self):
-        super()._declare_options()
-        self.options.declare(
-            'radius',
-            types=float,
-            default=0.1,
-            lower=1e-12,
-            desc='radius of the search and restriction ball in the normalized '
-            'design space (each design variable scaled to [0, 1])',
-        )
-        self.options.declare(
-            'max_samples',
-            types=int,
-            default=50,
-            lower=1,
-            desc='largest number of random samples in the search stage',
-        )
-        self.options.declare('seed', types=int, default=0, desc='seed of the random search')
+    def declare_options(self):
+        """Declare the options of the stages, the search and the model copies."""
+        for name, (kind, default, _) in CASE_OPTIONS.items():
+            types = {'positive': float, 'bool': bool}.get(kind, int)
+            self.options.declare(
+                name,
+                types=types,
+                default=default,
+                lower=1 if kind == 'count' else None,
+                check_valid=check_positive if kind == 'positive' else None,
+                desc=DESCRIPTIONS[name],
+            )
         self.options.declare(
             'operational_constraints',
             types=list,
@@ -151,22 +114,6 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             'e.g. to re-solve state variables (trims) for the sampled design',
         )
         self.options.declare(
-            'radius_from_switches',
-            types=bool,
-            default=False,
-            desc='derive the radius from how often the operational constraints '
-            'switch between feasible and infeasible along the first path',
-        )
-        self.options.declare(
-            'search_batch',
-            types=int,
-            default=1,
-            lower=1,
-            desc='samples evaluated per batch of the search; the search stops at the end of the '
-            'first batch with a feasible sample (the same value gives the same run serially and '
-            'on any number of MPI ranks; under MPI at least the number of model copies is used)',
-        )
-        self.options.declare(
             'run_parallel',
             types=bool,
             default=False,
@@ -187,13 +134,39 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             desc='largest constraint violation (unscaled) of a feasible point',
         )
 
-    def _get_name(self):
+    def driver_name(self):
+        """
+        The driver part of the recorded case names.
+
+        Returns
+        -------
+        str
+            ``RandomRestart_<optimizer>``.
+        """
         return f'RandomRestart_{self.options["optimizer"]}'
 
     # --------------------------------------------------------------------------------------
     # MPI: model copies (colors), as OpenMDAO's DOE and Analysis drivers make them
 
-    def _setup_comm(self, comm):
+    @property
+    def model_copies(self):
+        """The number of model copies the search spreads its samples over."""
+        return self._num_colors
+
+    def model_comm(self, comm):
+        """
+        Split the problem's communicator into model copies when ``run_parallel``.
+
+        Parameters
+        ----------
+        comm : MPI.Comm or FakeComm or None
+            The problem's communicator.
+
+        Returns
+        -------
+        MPI.Comm or FakeComm or None
+            This process's model copy's.
+        """
         self._problem_comm = comm
         self._color, self._num_colors = 0, 1
         if not (MPI and self.options['run_parallel']) or comm.size == 1:
@@ -206,14 +179,27 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             )
         self._num_colors = comm.size // ppm
         self._color = comm.rank % self._num_colors
+        for recorder in self._recorders:
+            self._record_on_this_process(recorder)
         return comm.Split(self._color)
 
-    def _setup_recording(self):
+    def add_recorder(self, recorder):
+        """
+        Add a recorder to the driver (under MPI, the first rank of each model copy records).
+
+        Parameters
+        ----------
+        recorder : om.CaseRecorder
+            The recorder.
+        """
+        super().add_recorder(recorder)
+        self._recorders.append(recorder)
+        self._record_on_this_process(recorder)
+
+    def _record_on_this_process(self, recorder):
         if MPI and self._num_colors > 1:
             # the first rank of every model copy records (ranks 0 .. copies - 1, one per color)
-            for recorder in self._rec_mgr:
-                recorder.record_on_process = self._problem_comm.rank < self._num_colors
-        super()._setup_recording()
+            recorder.record_on_process = self._problem_comm.rank < self._num_colors
 
     def record_iteration(self):
         """Record the current case, unless another model copy records this one."""
@@ -233,7 +219,15 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
     # --------------------------------------------------------------------------------------
     # evaluation and recording
 
-    def _on_evaluation(self, failure):
+    def on_evaluation(self, failure):
+        """
+        Count the evaluation; in the first stage, follow the path (best point, switches).
+
+        Parameters
+        ----------
+        failure : bool
+            True if the analysis failed.
+        """
         self._count(failure)
         if failure or self._stage != 'unconstrained':
             return
@@ -260,18 +254,8 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         if self._stage != 'search':
             self._record_here = self._color == 0
         self._set_normalized(x)
-        rec = self._recording_iter
-        base = rec.prefix
-        rec.prefix = f'{base}_{self._stage}' if base else self._stage
-        try:
-            with RecordingDebugging(self._get_name(), self.iter_count, self):
-                try:
-                    self._run_solve_nonlinear()
-                    ok = True
-                except om.AnalysisError:
-                    ok = False
-        finally:
-            rec.prefix = base
+        with self.case_prefix(self._stage):
+            ok = self.recorded_evaluation()
         self.iter_count += 1
         return ok
 
@@ -280,7 +264,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _bounds(self):
         lo, hi = [], []
-        for name, meta in self._designvars.items():
+        for name, meta in self._dvs.items():
             size = meta['size']
             lo.append(np.broadcast_to(np.asarray(meta['lower'], float), (size,)))
             hi.append(np.broadcast_to(np.asarray(meta['upper'], float), (size,)))
@@ -291,27 +275,27 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _normalized(self):
         vals = self.get_design_var_values(driver_scaling=False)
-        x = np.concatenate([np.atleast_1d(vals[n]).ravel() for n in self._designvars])
+        x = np.concatenate([np.atleast_1d(vals[n]).ravel() for n in self._dvs])
         return (x - self._lo) / (self._hi - self._lo)
 
     def _set_normalized(self, xn):
         x = self._lo + np.clip(xn, 0.0, 1.0) * (self._hi - self._lo)
         i = 0
-        for name, meta in self._designvars.items():
-            self._set_design_var(name, x[i : i + meta['size']])
+        for name, meta in self._dvs.items():
+            self.set_design_var_value(name, x[i : i + meta['size']])
             i += meta['size']
 
     def _search_mask(self):
         """Entries of the flattened design vector that the search samples."""
         names = self.options['search_variables']
-        unknown = [n for n in names if n not in self._designvars]
+        unknown = [n for n in names if n not in self._dvs]
         if unknown:
             raise RuntimeError(
                 f'{self.msginfo}: search_variables {unknown} are not design '
-                f'variables; design variables: {list(self._designvars)}'
+                f'variables; design variables: {list(self._dvs)}'
             )
         mask = []
-        for name, meta in self._designvars.items():
+        for name, meta in self._dvs.items():
             mask += [not names or name in names] * meta['size']
         return np.array(mask, dtype=bool)
 
@@ -319,11 +303,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         return [n for n in self.options['operational_constraints'] if n in self._all_cons]
 
     def _violation(self, names=None):
-        active, self._cons = self._cons, self._all_cons  # read every constraint, not the stage's
-        try:
-            values = self.get_constraint_values(driver_scaling=False)
-        finally:
-            self._cons = active
+        values = self.all_constraint_values()  # every constraint, not only the stage's
         worst = 0.0
         for name in names if names is not None else list(self._all_cons):
             meta = self._all_cons[name]
@@ -349,46 +329,37 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._stage = stage
         hook = self.options['stage_hook']
         if hook is not None and stage is not None:
-            hook(self._problem(), stage)
+            hook(self.problem, stage)
 
     def _local(self, stage, cons, box=None):
         """One local optimization with the constraints ``cons`` and optional box [lo, hi]."""
         self._enter(stage)
         self._record_here = self._color == 0
-        saved_cons, saved_bounds = self._cons, {}
-        self._cons = {n: m for n, m in self._all_cons.items() if n in cons}
-        rec = self._recording_iter
-        base = rec.prefix
-        rec.prefix = f'{base}_{stage}' if base else stage
+        bounds = None
         if box is not None:
             lo = self._lo + box[0] * (self._hi - self._lo)
             hi = self._lo + box[1] * (self._hi - self._lo)
-            i = 0
-            for name, meta in self._designvars.items():
-                saved_bounds[name] = (meta['lower'], meta['upper'])
-                meta['lower'] = lo[i : i + meta['size']].copy()
-                meta['upper'] = hi[i : i + meta['size']].copy()
+            bounds, i = {}, 0
+            for name, meta in self._dvs.items():
+                bounds[name] = (lo[i : i + meta['size']].copy(), hi[i : i + meta['size']].copy())
                 i += meta['size']
-            self._refresh_bounds()
-        try:
-            failed = super().run()
-            error = None
-        except om.AnalysisError as err:
-            failed, error = True, str(err)
-        finally:
-            self._cons = saved_cons
-            for name, (lo_, hi_) in saved_bounds.items():
-                self._designvars[name]['lower'], self._designvars[name]['upper'] = lo_, hi_
-            if saved_bounds:
-                self._refresh_bounds()
-            rec.prefix = base
+        every = set(cons) >= set(self._all_cons)
+        # the stage that leaves constraints out leaves the design variables that only they
+        # depend on (the turn trim's unknowns) without effect by design: the optimizer's check
+        # for such variables waits for the stage with every constraint
+        with (
+            self.case_prefix(stage),
+            self.restricted(constraints=None if every else cons, bounds=bounds),
+            self.jacobian_check(enabled=every),
+        ):
+            try:
+                failed = super().run()
+                error = None
+            except om.AnalysisError as err:
+                failed, error = True, str(err)
         row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
         row.update({'success': not failed, 'error': error})
         return not failed
-
-    def _refresh_bounds(self):
-        auto = self._autoscaler
-        auto._scaled_bounds['design_var'] = auto._compute_scaled_bounds('design_var')
 
     def _note(self, stage, x):
         row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
@@ -419,7 +390,11 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             Failure flag: True if no feasible design was found.
         """
         self.stage_summary = {}
-        self._all_cons = dict(self._cons)
+        model = self.problem.model
+        # the driver's own metadata (bounds unscaled), through the model's public accessors
+        self._dvs = model.get_design_vars()
+        cons = model.get_constraints()
+        self._all_cons = {n: cons[n] for n in self.active_constraint_names()}
         self._lo, self._hi = self._bounds()
         self._switches = [] if self.options['radius_from_switches'] else None
         tol = self.options['feasibility_tol']
@@ -531,7 +506,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         if hook is None:
             return xs
         self._set_normalized(xs)
-        hook(self._problem())
+        hook(self.problem)
         return self._normalized()
 
     def _restricted(self, xf, r, tol, mask=None):

@@ -16,11 +16,12 @@ over ``comm.size // procs_per_model`` model copies and every copy records its ow
 
 import time
 
-import numpy as np
 import openmdao.api as om
 
+from scmdao.drivers.openmdao_adapter import SampleHooks, set_analysis_values_nan
 
-class MapDriver(om.AnalysisDriver):
+
+class MapDriver(SampleHooks, om.AnalysisDriver):
     """
     Evaluate a list of samples, recording every one; failed points are recorded as failed.
 
@@ -39,6 +40,8 @@ class MapDriver(om.AnalysisDriver):
         Driver options (``run_parallel``, ``procs_per_model``, ``batch_size``).
     """
 
+    case_name = 'MapDriver'
+
     def __init__(self, samples=None, progress=None, sample_numbers=None, **kwargs):
         # one batch of all points: AnalysisDriver (3.45) numbers the first sample of every later
         # batch like the last one of the batch before, and a map puts each case at its grid
@@ -46,7 +49,6 @@ class MapDriver(om.AnalysisDriver):
         if samples:
             kwargs.setdefault('batch_size', len(samples))
         super().__init__(samples=samples, **kwargs)
-        self._name = 'MapDriver'
         self._progress = progress
         self._n_samples = len(samples) if samples is not None else 0
         if sample_numbers is not None and len(sample_numbers) != self._n_samples:
@@ -69,23 +71,42 @@ class MapDriver(om.AnalysisDriver):
         self._start = time.perf_counter()
         return super().run()
 
-    def _run_sample(self, sample, sample_num):
-        model = self._problem().model
+    def before_sample(self, sample_num):
+        """
+        Clear the model's values of the previous point; the sample's grid number.
+
+        Parameters
+        ----------
+        sample_num : int
+            Its number in the sample list.
+
+        Returns
+        -------
+        int
+            Its grid number, under which it is recorded.
+        """
         # nothing of the previous point may be recorded with this one: every analysis output,
         # and every input (each is transferred again from its source before its component runs;
         # those downstream of a failed component keep NaN)
-        for comp in model.system_iter(recurse=True, typ=om.ExplicitComponent):
-            if not isinstance(comp, om.IndepVarComp):
-                comp._outputs.set_val(np.nan)
-        model._inputs.set_val(np.nan)
+        set_analysis_values_nan(self.problem.model)
         if self._sample_numbers is not None:
             sample_num = self._sample_numbers[sample_num]
-        super()._run_sample(sample, sample_num)
+        return sample_num
+
+    def after_sample(self, failed):
+        """
+        Count the point and report the progress on rank 0.
+
+        Parameters
+        ----------
+        failed : bool
+            True if its analysis failed.
+        """
         self._local_done += 1
-        self._local_failed += int(self._metadata['success'] == 0)
-        comm = self._problem_comm
+        self._local_failed += int(failed)
+        comm = self.problem_comm
         if self._progress is not None and (comm is None or comm.rank == 0):
-            share = self._num_colors if self.options['run_parallel'] else 1
+            share = self.model_copies if self.options['run_parallel'] else 1
             self._progress(
                 min(self._local_done * share, self._n_samples),
                 self._local_failed * share,

@@ -8,14 +8,14 @@ See ``cases/*.toml`` for examples and docs/cases.md for the full schema.
 
 import hashlib
 import json
-import math
 import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from scmdao.cavity.environment import Environment
-from scmdao.core.errors import InputError, integer, is_number, number
+from scmdao.core.errors import InputError, integer, number
+from scmdao.drivers.restart_options import CASE_OPTIONS, case_options
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 
 DRIVERS = ('SLSQP', 'RandomRestart')
@@ -42,11 +42,7 @@ _DRIVER_KEYS = {
     'maxiter',
     'tol',
     'objective_ref',
-    'radius',
-    'max_samples',
-    'seed',
-    'radius_from_switches',
-    'search_batch',
+    *CASE_OPTIONS,
 }
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
@@ -295,43 +291,14 @@ def case_from_dict(data, name='case', source=None):
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
     ref = _num('driver.objective_ref', drv_t.get('objective_ref', 1.0e4), positive=True)
     drv = {'name': dname, 'maxiter': maxiter, 'tol': tol, 'objective_ref': ref}
-    restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches', 'search_batch'}
+    restart_keys = set(CASE_OPTIONS)
     if dname != 'RandomRestart' and restart_keys & set(drv_t):
         raise CaseError(
             f'driver keys {sorted(restart_keys & set(drv_t))} need '
             f"driver.name = 'RandomRestart', not {dname!r}"
         )
     if dname == 'RandomRestart':
-        radius = drv_t.get('radius', 0.1)
-        if not (is_number(radius) and math.isfinite(radius) and radius > 0.0):
-            err = CaseError if is_number(radius) else CaseTypeError
-            raise err(
-                f'driver.radius = {radius!r} must be a number > 0 (normalized '
-                f'design space, each variable scaled to [0, 1])'
-            )
-        samples = _int('driver.max_samples', drv_t.get('max_samples', 50), 1)
-        seed = drv_t.get('seed', 0)
-        if not isinstance(seed, int) or isinstance(seed, bool):
-            try:
-                seed = integer('driver.seed', seed)
-            except TypeError:
-                raise CaseTypeError(f'driver.seed = {seed!r} must be an integer') from None
-        switches = drv_t.get('radius_from_switches', False)
-        if not isinstance(switches, bool):
-            raise CaseTypeError(f'driver.radius_from_switches = {switches!r} must be true or false')
-        batch = _int(
-            'driver.search_batch',
-            drv_t.get('search_batch', 1),
-            1,
-            ' (samples per batch of the random search)',
-        )
-        drv.update(
-            radius=float(radius),
-            max_samples=samples,
-            seed=seed,
-            radius_from_switches=switches,
-            search_batch=batch,
-        )
+        drv.update(case_options(drv_t, error=CaseError, type_error=CaseTypeError))
 
     return Case(
         name=cname,
@@ -433,12 +400,14 @@ def check_case(case):
     _int('driver.maxiter', drv.get('maxiter', 200), 1)
     _num('driver.tol', drv.get('tol', 1e-9), positive=True)
     _num('driver.objective_ref', drv.get('objective_ref', 1.0e4), positive=True)
-    restart_keys = {'radius', 'max_samples', 'seed', 'radius_from_switches', 'search_batch'}
+    restart_keys = set(CASE_OPTIONS)
     if name != 'RandomRestart' and restart_keys & set(drv):
         raise CaseError(
             f'driver keys {sorted(restart_keys & set(drv))} need '
             f"driver.name = 'RandomRestart', not {name!r}"
         )
+    if name == 'RandomRestart':
+        case_options(drv, error=CaseError, type_error=CaseTypeError)
     if case.maneuver is not None:
         _num('constraints.maneuver.max_time', case.maneuver.get('max_time'), positive=True)
     if case.sweep is not None:

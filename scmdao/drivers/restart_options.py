@@ -1,0 +1,86 @@
+"""
+The RandomRestart options a case file sets, defined once for the driver and the case schema.
+
+`scmdao.drivers.random_restart.RandomRestartDriver` declares these options from `CASE_OPTIONS`;
+`scmdao.problem.case` checks a case's ``[driver]`` table with `case_options`, against the same
+table. This module imports no OpenMDAO, so that a case file is checked before the model loads.
+"""
+
+import math
+
+from scmdao.core.errors import InputError, InputTypeError, integer, is_number
+
+#: The options a case file's ``[driver]`` table may set: name -> (kind, default, what is allowed).
+#: The driver declares them from this table and `case_options` checks a case against it.
+CASE_OPTIONS = {
+    'radius': (
+        'positive',
+        0.1,
+        'a number > 0 (normalized design space, each variable scaled to [0, 1])',
+    ),
+    'max_samples': ('count', 50, 'an integer >= 1'),
+    'seed': ('integer', 0, 'an integer'),
+    'radius_from_switches': ('bool', False, 'true or false'),
+    'search_batch': ('count', 1, 'an integer >= 1 (samples per batch of the random search)'),
+}
+
+#: The ``desc`` of each option.
+DESCRIPTIONS = {
+    'radius': 'radius of the search and restriction ball in the normalized design space (each '
+    'design variable scaled to [0, 1])',
+    'max_samples': 'largest number of random samples in the search stage',
+    'seed': 'seed of the random search',
+    'radius_from_switches': 'derive the radius from how often the operational constraints '
+    'switch between feasible and infeasible along the first path',
+    'search_batch': 'samples evaluated per batch of the search; the search stops at the end of '
+    'the first batch with a feasible sample (the same value gives the same run serially and on '
+    'any number of MPI ranks; under MPI at least the number of model copies is used)',
+}
+
+
+def check_positive(name, value):
+    """An OpenMDAO ``check_valid``: the option's value must be > 0."""
+    if not value > 0.0:
+        raise ValueError(f"Value ({value}) of option '{name}' must be > 0.")
+
+
+def case_options(table, where='driver', error=InputError, type_error=InputTypeError):
+    """
+    The RandomRestart options of a case's driver table, checked and completed with defaults.
+
+    Parameters
+    ----------
+    table : Mapping
+        The case's ``[driver]`` table (other keys are ignored).
+    where : str
+        The table's name, for messages (``driver.radius = ...``).
+    error, type_error : type
+        The exceptions of a bad value and of a value of the wrong type.
+
+    Returns
+    -------
+    dict
+        Every key of `CASE_OPTIONS`, as the driver's option takes it.
+    """
+    out = {}
+    for key, (kind, default, allowed) in CASE_OPTIONS.items():
+        v = table.get(key, default)
+        msg = f'{where}.{key} = {v!r} must be {allowed}'
+        if kind == 'bool':
+            if not isinstance(v, bool):
+                raise type_error(msg)
+        elif kind == 'positive':
+            if not is_number(v):
+                raise type_error(msg)
+            if not (math.isfinite(v) and v > 0.0):
+                raise error(msg)
+            v = float(v)
+        else:
+            try:
+                v = integer(f'{where}.{key}', v)
+            except TypeError:
+                raise type_error(msg) from None
+            if kind == 'count' and v < 1:
+                raise error(msg)
+        out[key] = v
+    return out
