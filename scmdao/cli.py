@@ -113,7 +113,7 @@ def _run(args):
                 f'study (resume one point with scmdao run on a case of that T_max)'
             )
 
-        rows = run_sweep(case, out, quiet=args.quiet, n2_dir=args.n2_dir)
+        rows = run_sweep(case, out, quiet=args.quiet, n2_dir=args.n2_dir, reports=args.reports)
         from scmdao.core.parallel import world_comm
 
         world = world_comm()
@@ -122,7 +122,14 @@ def _run(args):
         print((Path(out) / 'sweep.md').read_text())
         print(f'wrote {out}/sweep.json, {out}/sweep.md and one directory per T_max')
         return 0 if any(r['success'] for r in rows) else 1
-    s = run_study(case, out, quiet=args.quiet, n2_dir=args.n2_dir, resume=args.resume)
+    s = run_study(
+        case,
+        out,
+        quiet=args.quiet,
+        n2_dir=args.n2_dir,
+        resume=args.resume,
+        reports=args.reports,
+    )
     if s is None:  # an MPI rank other than 0: rank 0 reports
         return 0
     report = Path(out) / 'report.md'
@@ -158,6 +165,7 @@ def _map(args):
         quiet=args.quiet,
         procs_per_model=args.procs_per_model,
         resume=args.resume,
+        reports=args.reports,
         **ranges,
     )
     if s is None:  # an MPI rank other than 0
@@ -407,6 +415,10 @@ def main(argv=None):
     """
     os.environ.setdefault('OPENMDAO_REPORTS', '0')
     debug_help = 'show the traceback of an error (for bug reports)'
+    reports_help = (
+        "write OpenMDAO's reports (N2, scaling, optimizer, total coloring, inputs) into "
+        'DIR/<problem>_out/reports'
+    )
     # --debug before or after the subcommand: the subcommand's copy has no default, so that it
     # does not reset the value that ``scmdao --debug run ...`` set
     common = argparse.ArgumentParser(add_help=False)
@@ -449,6 +461,7 @@ def main(argv=None):
         help='continue an interrupted run from the last design recorded in '
         'DIR/cases.sql (kept as DIR/cases.part<k>.sql)',
     )
+    p.add_argument('--reports', action='store_true', help=reports_help)
     p.set_defaults(func=_run)
     p = sub.add_parser(
         'map',
@@ -492,6 +505,7 @@ def main(argv=None):
         help='continue an interrupted map: keep DIR/cases.sql (as DIR/cases.part<k>.sql) and '
         'evaluate only the grid points it misses (same --grid, --x, --y, ranges and --tmax)',
     )
+    p.add_argument('--reports', action='store_true', help=reports_help)
     p.set_defaults(func=_map)
     p = sub.add_parser(
         'maneuver', parents=[common], help="minimum-time heading change of a case's start design"

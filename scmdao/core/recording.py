@@ -1,5 +1,5 @@
 """
-Recorder files of serial and MPI runs, read as one.
+Recorder files of serial and MPI runs, read as one; the recorders and reports of a run.
 
 A serial run records ``DIR/cases.sql``. A run on K MPI ranks whose driver spreads its points
 over the ranks (``run_parallel``) records ``DIR/cases.sql_<rank>`` on every rank that evaluated
@@ -15,6 +15,57 @@ import openmdao.api as om
 
 #: Order of the stages of a RandomRestart run (the prefix of its case names).
 STAGE_ORDER = ('', 'unconstrained', 'check', 'search', 'restricted', 'final')
+
+#: OpenMDAO's reports that a run with ``--reports`` writes (those OpenMDAO produces by default).
+REPORTS = ('n2', 'scaling', 'total_coloring', 'optimizer', 'inputs')
+
+
+def add_recorders(driver, *recorders):
+    """
+    Attach recorders to a driver, recording what scmdao's readers and plots need.
+
+    Every variable of the model (``includes = ['*']``: inputs and outputs), and the design
+    variables, objectives and constraints of the driver. The options are the driver's, so every
+    recorder attached by this helper records the same.
+
+    Parameters
+    ----------
+    driver : om.Driver
+        The driver (a study's or a map's).
+    *recorders : om.CaseRecorder
+        The recorders (an ``om.SqliteRecorder``, a progress printer, ...).
+    """
+    ro = driver.recording_options
+    ro['includes'] = ['*']
+    for key in ('desvars', 'objectives', 'constraints', 'inputs', 'outputs'):
+        ro[f'record_{key}'] = True
+    for recorder in recorders:
+        driver.add_recorder(recorder)
+
+
+def problem_options(reports=False):
+    """
+    The keywords of ``om.Problem`` that switch OpenMDAO's reports of a run on or off.
+
+    Parameters
+    ----------
+    reports : bool, str or Path
+        False: no reports. True: `REPORTS`, in OpenMDAO's default place (``<problem>_out/reports``
+        in the working directory). A directory: `REPORTS` in
+        ``<directory>/<problem>_out/reports`` (the problem's ``work_dir``). Either way the
+        reports are on whatever ``OPENMDAO_REPORTS`` says.
+
+    Returns
+    -------
+    dict
+        ``reports`` and, for a directory, ``work_dir``.
+    """
+    if reports is False or reports is None:
+        return {'reports': False}
+    options = {'reports': list(REPORTS)}
+    if reports is not True:
+        options['work_dir'] = str(reports)
+    return options
 
 
 def recorder_files(path):

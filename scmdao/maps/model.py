@@ -14,6 +14,7 @@ import numpy as np
 import openmdao.api as om
 
 from scmdao.core.errors import InputError
+from scmdao.core.recording import add_recorders, problem_options
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS, DESIGN_VARIABLES
 from scmdao.geometry.geometry_comp import GeometryMass
@@ -125,6 +126,7 @@ def build_map_problem(
     name=None,
     comm=None,
     sample_numbers=None,
+    reports=False,
 ):
     """
     Build the problem and driver of a design-space map of a case.
@@ -156,6 +158,9 @@ def build_map_problem(
     sample_numbers : sequence of int or None
         Evaluate only these grid points (sample ``k = i * nx + j``; a resumed map evaluates the
         points its recorder misses); default all.
+    reports : bool or path
+        OpenMDAO's reports: off (default), on, or on under this directory (see
+        `scmdao.core.recording.problem_options`).
 
     Returns
     -------
@@ -168,7 +173,7 @@ def build_map_problem(
     if not max_times or any(not np.isfinite(t) or t <= 0 for t in max_times):
         raise MapError(f'max_times = {max_times} must be a non-empty list of times > 0 s')
 
-    prob = om.Problem(name=name or f'{case.name}_map', comm=comm, reports=False)
+    prob = om.Problem(name=name or f'{case.name}_map', comm=comm, **problem_options(reports))
     model = prob.model
     # the grid's size, recorded with every point: a reader can tell an incomplete map
     grid = model.add_subsystem('grid', om.IndepVarComp(), promotes=['*'])
@@ -230,10 +235,6 @@ def build_map_problem(
         procs_per_model=procs_per_model,
     )
     if recorder is not None:
-        driver.add_recorder(recorder)
-        ro = driver.recording_options
-        ro['includes'] = ['*']
-        ro['record_inputs'] = True
-        ro['record_outputs'] = True
+        add_recorders(driver, recorder)
     prob.setup()
     return prob

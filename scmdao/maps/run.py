@@ -139,6 +139,7 @@ def run_map(
     x_range=None,
     y_range=None,
     resume=False,
+    reports=False,
 ):
     """
     Evaluate, record, read back and plot a design-space map of a case.
@@ -165,6 +166,8 @@ def run_map(
         Continue an interrupted map in ``out_dir``: keep its recorder (renamed
         ``cases.part<k>.sql``) and evaluate only the grid points it does not hold. Refused if
         the recorder is of another case, or of another grid, map variables or T_max limits.
+    reports : bool
+        Write OpenMDAO's reports (`scmdao.core.recording.REPORTS`) under the output directory.
 
     Returns
     -------
@@ -197,7 +200,18 @@ def run_map(
     out = writable_dir('--out', out_dir or Path('out') / f'{case.name}_map')
     with locked(out, comm), interruptible():
         return _map_locked(
-            case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm, resume
+            case,
+            xs,
+            ys,
+            x_name,
+            y_name,
+            max_times,
+            out,
+            quiet,
+            procs_per_model,
+            comm,
+            resume,
+            reports,
         )
 
 
@@ -290,7 +304,9 @@ def _resume_command(case, out, xs, ys, x_name, y_name, max_times):
     )
 
 
-def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm, resume):
+def _map_locked(
+    case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm, resume, reports
+):
     rank = comm.rank if comm is not None else 0
     parallel = comm is not None
     cases_sql = out / 'cases.sql'
@@ -334,6 +350,7 @@ def _map_locked(case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_m
         procs_per_model=procs_per_model,
         progress=None if quiet else progress_printer(),
         sample_numbers=todo,
+        reports=out if reports else False,
     )
     if rank == 0 and not quiet:
         where = f'on {comm.size} MPI ranks' if parallel else 'serially'

@@ -18,6 +18,7 @@ from scmdao.core.options import (
     declare_model_options,
 )
 from scmdao.core.parallel import world_comm
+from scmdao.core.recording import add_recorders, problem_options
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
@@ -183,8 +184,9 @@ def build_problem(
         outputs of the model).
     name : str or None
         Problem name (default: the case name).
-    reports : bool
-        OpenMDAO reports (off by default).
+    reports : bool or path
+        OpenMDAO's reports: off (default), on (True), or on and written under this directory
+        (see `scmdao.core.recording.problem_options`).
 
     Returns
     -------
@@ -206,7 +208,7 @@ def build_problem(
             f'spread over {world.size} MPI processes; run it without mpiexec, or use '
             f"'RandomRestart', whose search spreads its samples over the processes"
         )
-    prob = om.Problem(name=name or case.name, reports=reports)
+    prob = om.Problem(name=name or case.name, **problem_options(reports))
     model = prob.model
     ivc = model.add_subsystem('design', om.IndepVarComp(), promotes=['*'])
     for n, (units, desc) in DESIGN_INPUTS.items():
@@ -293,10 +295,7 @@ def build_problem(
                 optimizer='SLSQP', maxiter=drv['maxiter'], tol=drv['tol'], disp=False
             )
         if recorder is not None:
-            prob.driver.add_recorder(recorder)
-            ro = prob.driver.recording_options
-            ro['includes'] = ['*']
-            ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
+            add_recorders(prob.driver, recorder)
     prob.setup()
     for group, n in conditions:
         _set_trim(prob, group, _trim_start(case, n), limits)

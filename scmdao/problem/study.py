@@ -20,6 +20,7 @@ from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
 from scmdao.core.parallel import world_comm
 from scmdao.core.recording import (
+    add_recorders,
     check_recorder,
     new_recording_dir,
     recorder_files,
@@ -402,6 +403,7 @@ def run_study(
     opts=DEFAULT_OPTIONS,
     resume=False,
     kind='study',
+    reports=False,
 ):
     """
     Run a case's driver with a recorder and write its summary, report and N2 diagram.
@@ -429,6 +431,9 @@ def run_study(
         run records into a new ``cases.sql``: no recorded case is lost.
     kind : str
         What the recorder is stamped as: ``study``, or ``sweep`` for a point of a sweep.
+    reports : bool
+        Write OpenMDAO's reports (`scmdao.core.recording.REPORTS`) under ``out_dir``
+        (``out_dir/<case>_out/reports``).
 
     Returns
     -------
@@ -452,14 +457,16 @@ def run_study(
     if n2_dir is not None:
         writable_dir('--n2-dir', n2_dir)
     with locked(out, comm), interruptible():
-        return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm)
+        return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports)
 
 
-def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm):
+def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=False):
     parallel = comm is not None
     rank = comm.rank if parallel else 0
     start = _resume_start(out, case, kind) if resume else None
-    prob = build_problem(case, model_options=opts, driver=True, recorder=None)
+    prob = build_problem(
+        case, model_options=opts, driver=True, recorder=None, reports=out if reports else False
+    )
     resumed = None
     if start is not None:
         resumed = {'file': _keep_as_part(out), 'case': start[0]}
@@ -467,15 +474,12 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm):
             prob.set_val(key, val)
     # the run owns the directory and everything is checked: now clear the earlier run's files
     new_recording_dir(out, comm, clear=True, stale=('summary.json', 'report.md'))
-    prob.driver.add_recorder(om.SqliteRecorder(str(out / 'cases.sql')))
-    ro = prob.driver.recording_options
-    ro['includes'] = ['*']
-    ro['record_desvars'] = ro['record_objectives'] = ro['record_constraints'] = True
+    add_recorders(prob.driver, om.SqliteRecorder(str(out / 'cases.sql')))
     devnull = None
     if not quiet:
         # on every rank (recorders must match), printing on rank 0 only
         devnull = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
-        prob.driver.add_recorder(ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
+        add_recorders(prob.driver, ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
     t0 = time.perf_counter()
     error = interrupted = None
     try:
@@ -526,7 +530,7 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm):
     if per_rank is not None:
         summary['mpi'] = {
             'ranks': comm.size,
-            'model_copies': prob.driver._num_colors,
+            'model_copies': prob.driver.model_copies,
             'model_evals_per_rank': [e for e, _ in per_rank],
             'maneuver_solves_per_rank': [m for _, m in per_rank],
             'recorder_files': [f.name for f in recorder_files(out / 'cases.sql')],
@@ -553,7 +557,9 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm):
     return summary
 
 
-def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS):
+def run_sweep(
+    case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS, reports=False
+):
     """
     Run a case once per maximum maneuver time of its ``[sweep]``, tightest last.
 
@@ -575,6 +581,8 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         Directory of the sweep's N2 diagram ``<case>.html`` (one model serves every point).
     opts : ModelOptions
         Model options.
+    reports : bool
+        Write OpenMDAO's reports of each point under its directory.
 
     Returns
     -------
@@ -590,10 +598,10 @@ def run_sweep(case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPT
         writable_dir('--n2-dir', n2_dir)
     comm = world_comm()
     with locked(out, comm), interruptible():
-        return _sweep_locked(case, out, quiet, n2_dir, opts, comm)
+        return _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports)
 
 
-def _sweep_locked(case, out, quiet, n2_dir, opts, comm):
+def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
     import copy
 
     rank = comm.rank if comm is not None else 0
@@ -610,7 +618,9 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm):
         point.name = f'{case.name}_tmax_{tmax:g}'
         sub = out / f'tmax_{tmax:g}'
         try:
-            s = run_study(point, sub, quiet=quiet, n2_dir=None, opts=opts, kind='sweep')
+            s = run_study(
+                point, sub, quiet=quiet, n2_dir=None, opts=opts, kind='sweep', reports=reports
+            )
         except RunInterrupted as err:
             if rank == 0:
                 done = {
