@@ -21,10 +21,7 @@ LAYERS = (
 LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
 
 #: Known imports against the order, each with its reason; the list is to shrink, not to grow.
-ALLOWED = {
-    # the recorder identity holds the case's hash; case_hash belongs with the case schema
-    ('core/recording.py', 'scmdao.problem.case'),
-}
+ALLOWED = set()
 
 
 def _part(path):

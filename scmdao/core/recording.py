@@ -13,6 +13,8 @@ from pathlib import Path
 
 import openmdao.api as om
 
+from scmdao.core.identity import case_hash
+
 #: Order of the stages of a RandomRestart run (the prefix of its case names).
 STAGE_ORDER = ('', 'unconstrained', 'check', 'search', 'restricted', 'final')
 
@@ -201,8 +203,6 @@ def write_identity(path, kind, case):
     """
     import sqlite3
 
-    from scmdao.problem.case import case_hash
-
     rows = [('kind', kind), ('case', case.name), ('case_hash', case_hash(case))]
     con = sqlite3.connect(str(path), timeout=30.0)
     try:
@@ -324,7 +324,6 @@ def check_recorder(path, what, kind=None, case=None):
         What `read_identity` returns.
     """
     from scmdao.core.errors import InputError
-    from scmdao.problem.case import case_hash
 
     info = read_identity(path, what)
     got = info.get('kind')

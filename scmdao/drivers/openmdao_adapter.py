@@ -81,6 +81,26 @@ ASSUMED = (
 CHECKED_VERSION = '3.45.1'
 
 
+def driver_constraints(driver):
+    """
+    The constraints a driver's optimizer sees, name -> metadata (``driver._cons``).
+
+    OpenMDAO 3.45 has no public accessor for the driver's own constraint table (the model's
+    ``get_constraints()`` is the model's declaration, not what a stage of a driver left in force).
+
+    Parameters
+    ----------
+    driver : om.Driver
+        A driver after ``final_setup``.
+
+    Returns
+    -------
+    dict
+        Constraint name -> metadata.
+    """
+    return driver._cons
+
+
 def assumption_error(owner, attribute, why):
     """
     The message of a broken assumption: OpenMDAO version, attribute and what it was for.

@@ -6,8 +6,6 @@ constraints switched on, and the driver. Every error names the key at fault and 
 See ``cases/*.toml`` for examples and docs/cases.md for the full schema.
 """
 
-import hashlib
-import json
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -16,6 +14,7 @@ from pathlib import Path
 from scmdao.config import registry
 from scmdao.config.environment import Environment
 from scmdao.core.errors import InputError, integer, number
+from scmdao.core.identity import case_hash  # noqa: F401 (re-exported with the schema)
 from scmdao.drivers.restart_options import CASE_OPTIONS, case_options
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 
@@ -415,25 +414,3 @@ def check_case(case):
             raise CaseError('[sweep] needs [constraints.maneuver] (the sweep varies its max_time)')
         for k, t in enumerate(case.sweep):
             _num(f'sweep.max_time[{k}]', t, positive=True)
-
-
-def case_hash(case):
-    """
-    The sha256 of a case's content (everything but its source path), as recorded with its runs.
-
-    Parameters
-    ----------
-    case : Case
-        The case.
-
-    Returns
-    -------
-    str
-        64 hex digits.
-    """
-    from dataclasses import asdict
-
-    data = asdict(case)
-    data.pop('source', None)
-    text = json.dumps(data, sort_keys=True, default=repr, separators=(',', ':'))
-    return hashlib.sha256(text.encode()).hexdigest()

@@ -7,6 +7,7 @@ import numpy as np
 from openmdao.recorders.case_recorder import CaseRecorder
 
 from scmdao.core.violation import metadata_violation
+from scmdao.drivers.openmdao_adapter import driver_constraints
 
 
 def constraint_violations(driver):
@@ -31,7 +32,7 @@ def constraint_violations(driver):
             metadata_violation(values[name], meta),
             metadata_violation(values[name], meta, relative=True),
         )
-        for name, meta in driver._cons.items()
+        for name, meta in driver_constraints(driver).items()
     }
 
 
