@@ -35,11 +35,11 @@ from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
 from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP
 from scmdao.trim.solve import TrimError, trim
 
-#: Load factors of the steady-turn trims used as cold-start guesses, in the order tried. On the
-#: nominal, the A1 optimum and the 28 designs of benchmarks/data/a2_random_designs.json that trim,
-#: n = 1.5 first finds the fastest of the three in 24 of the 29 solved and is within 0.08 % in
-#: the other 5; with n = 2 second, the worst design costs 446 iterations, not 746 (docs/model.md
-#: 12.4).
+#: Load factors of the steady-turn trims used as cold-start guesses, in the order tried. On 60
+#: intervals, on the nominal, the A1 optimum and the 28 designs of
+#: benchmarks/data/a2_random_designs.json that trim, n = 1.5 first finds the fastest of the three
+#: in 24 of the 29 solved and is within 0.08 % in the other 5; with n = 2 second, the worst
+#: design costs 446 iterations, not 746 (docs/model.md 12.4).
 START_LOAD_FACTORS = (1.5, 2.0, 1.2)
 #: Load factors of the further cold starts tried only when every start above failed (faster
 #: turns than the default guesses; docs/model.md 12.4).
