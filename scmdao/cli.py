@@ -17,7 +17,8 @@ def _info(args):
     from scmdao.api import loads, mass_properties, nominal_design, trim, vehicle_from_design
     from scmdao.cavity import cavity as cav
     from scmdao.cavity.environment import Environment
-    from scmdao.trim.residuals import trim_state
+    from scmdao.config import BREGUET_A0
+    from scmdao.trim.residuals import trim_control, trim_state
 
     env = Environment()
     d = nominal_design()
@@ -46,7 +47,7 @@ def _info(args):
         )
     tr = trim(d, env=env)
     print(tr.summary())
-    ld = loads(vehicle_from_design(d, env), trim_state(list(tr.vector)), list(tr.vector[9:]))
+    ld = loads(vehicle_from_design(d, env), trim_state(list(tr.vector)), trim_control(tr.vector))
     print('Loads at the nominal level trim (body axes, N and N m about the nose):')
     for k in ld['forces']:
         f, m = np.array(ld['forces'][k], float), np.array(ld['moments'][k], float)
@@ -54,7 +55,7 @@ def _info(args):
             f'  {k:10s} force {np.array2string(f, precision=2, suppress_small=True):34s} '
             f'moment {np.array2string(m, precision=2, suppress_small=True)}'
         )
-    print(f'  range {1000.0 * d["speed"] * mp.mass / tr.thrust:.2f} m (reference 638.7 m)')
+    print(f'  range {BREGUET_A0 * d["speed"] * mp.mass / tr.thrust:.2f} m (reference 638.7 m)')
     return 0
 
 

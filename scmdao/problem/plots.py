@@ -684,7 +684,7 @@ def cavity_at_trim(design, unknowns, env=None, n=400, x_end=None):
     from scmdao.dynamics.kinematics import rotation_matrix
     from scmdao.dynamics.loads import loads
     from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
-    from scmdao.trim.residuals import trim_state
+    from scmdao.trim.residuals import TRIM_SLICES, trim_control, trim_state
 
     env = env or DEFAULT_ENVIRONMENT
     opts = DEFAULT_OPTIONS
@@ -698,11 +698,17 @@ def cavity_at_trim(design, unknowns, env=None, n=400, x_end=None):
         return {'x': x, 'radius': np.asarray(r), 'offset': np.zeros((x.size, 2)), 'sigma': sigma}
     z = np.asarray(unknowns, dtype=float)
     veh = Vehicle(design, env=env, opts=opts)
-    ld = loads(veh, trim_state(z), list(z[9:]))
+    ld = loads(veh, trim_state(z), trim_control(z))
     sigma = float(ld['sigma'])
-    roll, pitch, yaw = z[0:3]
+    roll, pitch, yaw = z[TRIM_SLICES['attitude']]
     up = rotation_matrix(roll, pitch, yaw)[2]
-    e2, e3 = section_offset(x, tuple(z[3:6]), tuple(z[6:9]), tuple(up), env.gravity)
+    e2, e3 = section_offset(
+        x,
+        tuple(z[TRIM_SLICES['body_velocity']]),
+        tuple(z[TRIM_SLICES['body_rates']]),
+        tuple(up),
+        env.gravity,
+    )
     offset = np.column_stack([np.broadcast_to(e2, x.shape), np.broadcast_to(e3, x.shape)])
     return {
         'x': x,
