@@ -2,8 +2,8 @@
 Bad input: exit code 2 and one line naming the input, never a traceback, never a lost recorder.
 
 Each CLI case runs ``python -m scmdao.cli`` in a subprocess. None of them runs an optimization:
-everything is checked before a model is built. A few fixtures make one real A1 run (about 3 s)
-whose recorder the output-path and recorder cases use.
+everything is checked before a model is built. The output-path and recorder cases use the
+recorder of one real A1 run, the session's (tests/conftest.py).
 """
 
 import json
@@ -51,13 +51,11 @@ def n_cases(path):
     return len(om.CaseReader(str(path)).list_cases('driver', recurse=False, out_stream=None))
 
 
-@pytest.fixture(scope='module')
-def a1_run(tmp_path_factory):
-    """A finished A1 run: its directory (cases.sql, summary.json)."""
-    out = tmp_path_factory.mktemp('a1') / 'run'
-    proc = cli('run', A1, '--out', out, '--quiet', '--n2-dir', out.parent / 'n2')
-    assert proc.returncode == 0, proc.stderr
-    return out
+@pytest.fixture
+def a1_run(a1_study):
+    """A finished A1 run, the session's: its directory (cases.sql, summary.json), read only."""
+    assert a1_study.summary['status'] == 'complete'
+    return a1_study.out
 
 
 @pytest.fixture

@@ -1,6 +1,7 @@
 """History and configuration plots from a study's recorder file, and `scmdao plot`."""
 
 import json
+import shutil
 
 import numpy as np
 import openmdao.api as om
@@ -20,11 +21,10 @@ from scmdao.trim.solve import trim
 MIN_PNG_BYTES = 20_000
 
 
-@pytest.fixture(scope='module')
-def a1(tmp_path_factory):
-    out = tmp_path_factory.mktemp('plots') / 'a1'
-    summary = run_study(load_case('cases/a1_reduced.toml'), out, quiet=True, n2_dir=None)
-    return out, summary
+@pytest.fixture
+def a1(a1_study):
+    """The session's A1 study (its folder is shared: a test that writes into it uses a copy)."""
+    return a1_study.out, a1_study.summary
 
 
 def test_run_study_writes_both_plots(a1):
@@ -269,7 +269,8 @@ def test_configuration_of_a_foreign_recorder_falls_back_to_nominal(failing):
 
 
 def test_cli_plot(a1, tmp_path, capsys):
-    out, _ = a1
+    out = tmp_path / 'a1'
+    shutil.copytree(a1[0], out)  # this test replaces the run's plots
     assert main(['plot', str(out / 'cases.sql'), '--out', str(tmp_path / 'figs')]) == 0
     printed = capsys.readouterr().out.split()
     expected = [

@@ -33,9 +33,14 @@ def test_start_point_is_the_nominal_trim():
 
 
 @pytest.mark.parametrize('name', ['a1_reduced', 'a2_full'])
-def test_study_converges_feasible_and_beats_nominal(name, tmp_path):
+def test_study_converges_feasible_and_beats_nominal(name, tmp_path, request):
     case = load_case(f'cases/{name}.toml')
-    s = run_study(case, tmp_path / name, quiet=True, n2_dir=tmp_path / 'n2')
+    if name == 'a1_reduced':  # the session's A1 study: the same run, made once
+        a1 = request.getfixturevalue('a1_study')
+        s, out, n2 = a1.summary, a1.out, a1.n2
+    else:
+        out, n2 = tmp_path / name, tmp_path / 'n2'
+        s = run_study(case, out, quiet=True, n2_dir=n2)
     assert s['success'] and s['converged'] and s['feasible']
     assert s['max_constraint_violation'] <= FEASIBILITY_TOL
     assert s['performance']['range_m'] > NOMINAL_RANGE
@@ -49,22 +54,22 @@ def test_study_converges_feasible_and_beats_nominal(name, tmp_path):
         assert tc['relative_difference'] < 1e-9
     for k, (lo, hi) in case.bounds.items():
         assert lo - 1e-9 <= s['design'][k] <= hi + 1e-9
-    on_file = json.loads((tmp_path / name / 'summary.json').read_text())
+    on_file = json.loads((out / 'summary.json').read_text())
     assert on_file['performance'] == s['performance']
-    report = (tmp_path / name / 'report.md').read_text()
+    report = (out / 'report.md').read_text()
     assert 'Performance, nominal against optimal' in report
-    assert (tmp_path / 'n2' / f'{name}.html').stat().st_size > 10_000
+    assert (n2 / f'{name}.html').stat().st_size > 10_000
     # every driver iteration is in the recorder file, and the last one is the optimum
-    cr = om.CaseReader(str(tmp_path / name / 'cases.sql'))
+    cr = om.CaseReader(str(out / 'cases.sql'))
     cases = cr.list_cases('driver', out_stream=None)
     assert len(cases) == s['n_driver_iterations']
     last = cr.get_case(cases[-1])
     assert last.get_val('range')[0] == pytest.approx(s['performance']['range_m'], rel=1e-12)
 
 
-def test_a1_optimum_trim_matches_standalone(tmp_path):
+def test_a1_optimum_trim_matches_standalone(a1_study):
     case = load_case('cases/a1_reduced.toml')
-    s = run_study(case, tmp_path / 'a1', quiet=True, n2_dir=None)
+    s = a1_study.summary
     design = dict(case.design)
     design.update(s['design'])
     r = trim(design, env=case.environment)
