@@ -4,15 +4,21 @@ SIGINT and SIGTERM stop a run within seconds, keep every recorded case and say s
 Two runs into one directory: the second is refused, naming the first, and the first completes.
 """
 
+import contextlib
+import io
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
+from types import SimpleNamespace
 
 import openmdao.api as om
 import pytest
+
+from scmdao.cli import main
 
 ENV = dict(os.environ, OPENMDAO_REPORTS='0')
 A1 = 'cases/a1_reduced.toml'
@@ -68,12 +74,29 @@ def run_cli(*args):
     )
 
 
+def run_here(*args):
+    """
+    `scmdao ARGS` in this process, for the runs that no signal stops (resumes, refusals, the
+    reference map): the same entry point as ``python -m scmdao.cli``, without a new interpreter
+    and with this process's NLPs already built. Exit code, stdout and stderr, as run_cli's.
+    """
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main([str(a) for a in args])
+        except SystemExit as e:  # argparse's refusals
+            code = e.code
+    return SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
+
+
 def n_cases(path):
     return len(om.CaseReader(str(path)).list_cases('driver', recurse=False, out_stream=None))
 
 
 @pytest.mark.parametrize('sig, code', [('SIGINT', 130), ('SIGTERM', 143)])
-def test_signal_during_study_keeps_cases_and_resume_reaches_the_optimum(sig, code, tmp_path):
+def test_signal_during_study_keeps_cases_and_resume_reaches_the_optimum(
+    sig, code, tmp_path, a1_study
+):
     out, n2 = tmp_path / 'a1', tmp_path / 'n2'
     args = ['run', A1, '--out', out, '--quiet', '--n2-dir', n2]
     p = hooked(args, AT=12, SIGNAL=sig)
@@ -85,16 +108,16 @@ def test_signal_during_study_keeps_cases_and_resume_reaches_the_optimum(sig, cod
     assert s['n_recorded_cases'] == 12 == n_cases(out / 'cases.sql')
     assert not (out / '.scmdao.lock').exists()
 
-    resumed = run_cli(*args, '--resume')
+    resumed = run_here(*args, '--resume')
     assert resumed.returncode == 0, resumed.stderr
     r = json.loads((out / 'summary.json').read_text())
     assert r['status'] == 'complete' and r['success']
     assert r['resumed_from']['file'] == 'cases.part1.sql'
     assert n_cases(out / 'cases.part1.sql') == 12
 
-    full = run_cli('run', A1, '--out', tmp_path / 'full', '--quiet', '--n2-dir', n2)
-    assert full.returncode == 0, full.stderr
-    ref = json.loads((tmp_path / 'full' / 'summary.json').read_text())
+    # the uninterrupted run: the session's A1 study
+    ref = json.loads((a1_study.out / 'summary.json').read_text())
+    assert ref['status'] == 'complete'
     # SLSQP's tol is 1e-10 on the scaled objective (range / 1e4 m)
     assert abs(r['performance']['range_m'] - ref['performance']['range_m']) < 1e-3
     for k, v in ref['design'].items():
@@ -186,7 +209,7 @@ def tiny_case(tmp_path_factory):
 def tiny_map(tiny_case, tmp_path_factory):
     """The uninterrupted map: its directory."""
     out = tmp_path_factory.mktemp('ref') / 'map'
-    p = run_cli('map', tiny_case, *MAP, '--out', out)
+    p = run_here('map', tiny_case, *MAP, '--out', out)
     assert p.returncode == 0, p.stderr
     return out
 
@@ -245,14 +268,14 @@ def test_sigint_during_a_map_then_resume_equals_the_uninterrupted_map(
     assert len(before) == 2
 
     # a resume of another grid, or of another case, is refused and touches nothing
-    other = run_cli('map', tiny_case, *MAP[:1], '3x3', *MAP[2:], '--out', out, '--resume')
+    other = run_here('map', tiny_case, *MAP[:1], '3x3', *MAP[2:], '--out', out, '--resume')
     assert other.returncode == 2 and 'grid' in other.stderr, other.stderr
     assert len(other.stderr.strip().splitlines()) == 1 and 'Traceback' not in other.stderr
-    other = run_cli('map', 'cases/b_active.toml', *MAP, '--out', out, '--resume')
+    other = run_here('map', 'cases/b_active.toml', *MAP, '--out', out, '--resume')
     assert other.returncode == 2 and "holds case 'tiny_map'" in other.stderr, other.stderr
     assert cases_of(out / 'cases.sql') == before
 
-    resumed = run_cli(*args, '--resume')
+    resumed = run_here(*args, '--resume')
     assert resumed.returncode == 0, resumed.stderr
     # the interrupted run's points are kept, untouched; the resumed run evaluated the others only
     assert cases_of(out / 'cases.part1.sql') == before
@@ -262,7 +285,7 @@ def test_sigint_during_a_map_then_resume_equals_the_uninterrupted_map(
     assert m['recorder_files'] == ['cases.part1.sql', 'cases.sql']
     assert_same_map(out, tiny_map)
     # and the plots read every part
-    plot = run_cli('plot', out / 'cases.sql', '--out', tmp_path / 'plots')
+    plot = run_here('plot', out / 'cases.sql', '--out', tmp_path / 'plots')
     assert plot.returncode == 0, plot.stderr
     assert len(list((tmp_path / 'plots').glob('map_*.png'))) == 3
 
@@ -281,7 +304,7 @@ def test_sigkill_during_a_map_then_resume_equals_the_uninterrupted_map(
     assert not (out / 'summary.json').exists() and not (out / 'map.json').exists()
     assert json.loads((out / '.scmdao.lock').read_text())['pid'] == p.pid
 
-    resumed = run_cli(*args, '--resume')
+    resumed = run_here(*args, '--resume')
     assert resumed.returncode == 0, resumed.stderr
     assert 'taking over the lock' in resumed.stderr
     assert cases_of(out / 'cases.part1.sql') == before
@@ -290,12 +313,12 @@ def test_sigkill_during_a_map_then_resume_equals_the_uninterrupted_map(
     assert not (out / '.scmdao.lock').exists()
 
 
-def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path):
+def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path, a1_study):
     out, n2 = tmp_path / 'a1', tmp_path / 'n2'
     args = ['run', A1, '--out', out, '--quiet', '--n2-dir', n2]
-    # a complete run first, into the same directory: the killed run must not leave its summary
-    full = run_cli(*args)
-    assert full.returncode == 0, full.stderr
+    # a complete run first, in the same directory (a copy of the session's A1 study): the killed
+    # run must not leave its summary
+    shutil.copytree(a1_study.out, out)
     ref = json.loads((out / 'summary.json').read_text())
     assert ref['status'] == 'complete'
 
@@ -306,7 +329,7 @@ def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path):
     assert n_cases(out / 'cases.sql') == 12
     assert json.loads((out / '.scmdao.lock').read_text())['pid'] == p.pid
 
-    resumed = run_cli(*args, '--resume')
+    resumed = run_here(*args, '--resume')
     assert resumed.returncode == 0, resumed.stderr
     assert 'taking over the lock' in resumed.stderr
     r = json.loads((out / 'summary.json').read_text())
@@ -339,7 +362,7 @@ def test_a_point_stopped_by_sigint_is_not_recorded_and_resume_evaluates_it(
     assert before == {n: ref[n] for n in before}
     s = json.loads((out / 'summary.json').read_text())
     assert s['n_recorded_points'] == len(before)
-    resumed = run_cli(*args, '--resume')
+    resumed = run_here(*args, '--resume')
     assert resumed.returncode == 0, resumed.stderr
     assert cases_of(out / 'cases.part1.sql') == before
     assert_same_map(out, tiny_map)

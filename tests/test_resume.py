@@ -11,7 +11,7 @@ import pytest
 from scmdao.cli import main
 
 
-def test_kill_then_resume_gives_the_same_optimum(tmp_path):
+def test_kill_then_resume_gives_the_same_optimum(tmp_path, a1_study):
     out = tmp_path / 'a1'
     env = dict(os.environ, OPENMDAO_REPORTS='0')
     cmd = [
@@ -75,22 +75,9 @@ def test_kill_then_resume_gives_the_same_optimum(tmp_path):
     part = om.CaseReader(str(out / 'cases.part1.sql')).list_cases('driver', out_stream=None)
     assert part == killed
 
-    full = tmp_path / 'full'
-    assert (
-        main(
-            [
-                'run',
-                'cases/a1_reduced.toml',
-                '--out',
-                str(full),
-                '--quiet',
-                '--n2-dir',
-                str(tmp_path / 'n2'),
-            ]
-        )
-        == 0
-    )
-    ref = json.loads((full / 'summary.json').read_text())
+    # the uninterrupted run: the session's A1 study
+    ref = json.loads((a1_study.out / 'summary.json').read_text())
+    assert ref['status'] == 'complete'
     assert resumed['performance']['range_m'] == pytest.approx(
         ref['performance']['range_m'], rel=1e-6
     )
