@@ -21,6 +21,7 @@ from scmdao.core.recording import case_iteration, case_stage, driver_cases
 from scmdao.maps.reader import COMPARED_FIELDS, read_map
 from scmdao.maps.run import run_map
 from scmdao.problem.case import load_case
+from tests.coarse import coarse_case
 from tests.test_random_restart import build, rr
 
 MPIEXEC = Path(sys.executable).with_name('mpiexec')
@@ -47,7 +48,10 @@ def mpirun(args, n=2, timeout=900, module=False):
 
 
 def test_two_rank_map_equals_serial_map(tmp_path):
-    case = load_case('cases/b_active.toml')
+    # B-active's constraints with the maneuver on a coarse grid: the ranks must reproduce the
+    # serial values, whatever the grid; the default one would only make every solve slower
+    path = coarse_case('cases/b_active.toml', tmp_path, 'b_active_coarse')
+    case = load_case(path)
     grid, xr, yr = (2, 2), (0.07, 0.08), (78.0, 84.0)
     serial = tmp_path / 'serial'
     run_map(
@@ -57,7 +61,7 @@ def test_two_rank_map_equals_serial_map(tmp_path):
     p = mpirun(
         [
             'map',
-            'cases/b_active.toml',
+            str(path),
             '--grid',
             '2x2',
             '--x-range',
