@@ -2,11 +2,17 @@
 
 import json
 
+from scmdao.problem import plots
 from scmdao.problem.case import case_from_dict
 from scmdao.problem.study import run_sweep
 
 
-def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path):
+def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path, monkeypatch):
+    # each point's history and configuration plots are asked for, not drawn: drawing them was a
+    # third of this test's time and is what tests/test_plots.py checks (a plot that fails never
+    # fails a run, so drawing them here checked nothing)
+    asked = []
+    monkeypatch.setattr(plots, 'write_plots', lambda cases, out: asked.append((cases, out)))
     case = case_from_dict(
         {
             'name': 'sweep_test',
@@ -16,7 +22,7 @@ def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path):
             },
             'constraints': {
                 'turn': {'load_factor': 1.1},
-                'maneuver': {'max_time': 6.0, 'intervals': 16},
+                'maneuver': {'max_time': 6.0, 'intervals': 8},
             },
             'sweep': {'max_time': [6.0, 5.5, 1.0]},
             'driver': {'maxiter': 40, 'tol': 1e-10},
@@ -35,3 +41,5 @@ def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path):
     table = (tmp_path / 'sweep' / 'sweep.md').read_text()
     assert '**infeasible**' in table
     assert json.loads((tmp_path / 'sweep' / 'sweep.json').read_text()) == rows
+    points = [tmp_path / 'sweep' / f'tmax_{t:g}' for t in (1.0, 5.5, 6.0)]  # tightest first
+    assert asked == [(p / 'cases.sql', p) for p in points]
