@@ -18,6 +18,7 @@ import pytest
 
 from scmdao.cli import main
 from scmdao.core.recording import case_iteration, case_stage, driver_cases
+from scmdao.maps import run as map_run
 from scmdao.maps.reader import COMPARED_FIELDS, read_map
 from scmdao.maps.run import run_map
 from scmdao.problem.case import load_case
@@ -47,16 +48,25 @@ def mpirun(args, n=2, timeout=900, module=False):
     return p
 
 
-def test_two_rank_map_equals_serial_map(tmp_path):
+def test_two_rank_map_equals_serial_map(tmp_path, monkeypatch):
     # B-active's constraints with the maneuver on a coarse grid: the ranks must reproduce the
     # serial values, whatever the grid; the default one would only make every solve slower
     path = coarse_case('cases/b_active.toml', tmp_path, 'b_active_coarse')
     case = load_case(path)
     grid, xr, yr = (2, 2), (0.07, 0.08), (78.0, 84.0)
     serial = tmp_path / 'serial'
-    run_map(
-        case, grid=grid, out_dir=serial, quiet=True, x_range=xr, y_range=yr, max_times=[5.5, 4.5]
-    )
+    with monkeypatch.context() as m:
+        # the serial map's plots are not compared (the parallel run's are checked below)
+        m.setattr(map_run, 'write_map_plots', lambda *a, **k: [])
+        run_map(
+            case,
+            grid=grid,
+            out_dir=serial,
+            quiet=True,
+            x_range=xr,
+            y_range=yr,
+            max_times=[5.5, 4.5],
+        )
     par = tmp_path / 'mpi'
     p = mpirun(
         [
