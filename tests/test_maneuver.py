@@ -122,17 +122,12 @@ def test_nominal_turn_uses_the_cavitator_to_its_limit(nominal):
 
 
 def test_grid_convergence_reduced(nominal):
-    """Reduced form of the grid check, in the default suite: 20 -> 40 intervals within 3 %."""
+    """Reduced form of the grid check, in the default suite: 20 -> 40 intervals within 1.5 %."""
     assert len(nominal.t) == DEFAULT_INTERVALS + 1 == 41
-    assert abs(maneuver(intervals=20).time - nominal.time) / nominal.time < 0.03
+    assert abs(maneuver(intervals=20).time - nominal.time) / nominal.time < 0.015
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason='doubling 40 -> 80 intervals changes T by 1.32 % (docs/model.md 12.6); 60 intervals '
-    'meet the criterion but the A2 optimum then fails its cold starts',
-)
 def test_grid_convergence_doubling_from_the_default(nominal):
     """The criterion (docs/model.md 12.6): doubling the default grid changes T by < 1 %."""
     doubled = maneuver(intervals=2 * DEFAULT_INTERVALS).time

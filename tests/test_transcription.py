@@ -29,6 +29,7 @@ from scmdao.maneuver.end_trims import (
     trim_states,
 )
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
+from scmdao.maneuver.mesh import GRID_CLUSTERING, interval_fractions, node_fractions
 from scmdao.maneuver.path_grid import path_points, path_times
 from scmdao.maneuver.scaling import (
     CONTROL_SCALE,
@@ -172,15 +173,41 @@ def test_bound_limits_name_documented_limits():
 
 def test_path_grid_points_and_times():
     y = np.arange(float(N_STATES * (N + 1))).reshape((N_STATES, N + 1))
+    nodes = node_fractions(N)
     pts = path_points(y, at_nodes=True)
-    t = path_times(N, 3.0, at_nodes=True)
+    t = path_times(nodes, 3.0, at_nodes=True)
     assert len(pts) == len(t) == 2 * N + 1
     assert np.array_equal(pts[1], (y[:, 0] + y[:, 1]) / 2) and np.array_equal(pts[2], y[:, 1])
-    assert t[0] == 0.0 and t[-1] == 3.0 and t[1] == pytest.approx(3.0 / (2 * N))
+    assert t[0] == 0.0 and t[-1] == 3.0
+    assert t[1] == pytest.approx(1.5 * nodes[1]) and t[2] == pytest.approx(3.0 * nodes[1])
     pts = path_points(y, at_nodes=False)
-    t = path_times(N, 3.0, at_nodes=False)
+    t = path_times(nodes, 3.0, at_nodes=False)
     assert len(pts) == len(t) == N + 2
-    assert np.array_equal(pts[-1], y[:, N]) and t[1] == pytest.approx(1.5 / N)
+    assert np.array_equal(pts[-1], y[:, N]) and t[1] == pytest.approx(1.5 * nodes[1])
+    # on a uniform grid the midpoints fall half an interval in
+    assert path_times(node_fractions(N, 0.0), 3.0, at_nodes=False)[1] == pytest.approx(1.5 / N)
+
+
+def test_graded_grid_lengths_follow_the_map():
+    """The intervals are (1 - a) / N at the ends and (1 + a) / N in the middle, summing to 1."""
+    a = GRID_CLUSTERING
+    for n in (8, 40, 80):
+        h = interval_fractions(n)
+        assert h.sum() == pytest.approx(1.0, abs=1e-15) and np.all(h > 0)
+        # the exact interval length is the integral of ds/dxi over it: 1/n - a/n sinc-like terms
+        xi = np.arange(n + 1) / n
+        exact = np.diff(xi - a * np.sin(2 * np.pi * xi) / (2 * np.pi))
+        assert np.allclose(h, exact, rtol=0, atol=1e-15)
+        assert h[0] == pytest.approx(h[-1]) and h[0] < h[n // 2]
+    # the fine limit: ends (1 - a) / N, middle (1 + a) / N
+    h = interval_fractions(1000)
+    assert h[0] * 1000 == pytest.approx(1 - a, rel=1e-4)
+    assert h[500] * 1000 == pytest.approx(1 + a, rel=1e-4)
+    # doubling N halves the intervals of the same map: every other node of 2N is a node of N
+    assert np.allclose(node_fractions(80)[::2], node_fractions(40), atol=1e-15)
+    assert np.array_equal(node_fractions(10, 0.0), np.arange(11) / 10)
+    with pytest.raises(ValueError, match='clustering'):
+        node_fractions(10, 1.0)
 
 
 def test_solver_options():
@@ -248,5 +275,8 @@ def test_nlp_rows_tile_g_and_the_guess_is_packed_by_name(level):
     x = nlp.layout.unpack(g)
     assert x.time == pytest.approx(2.0)
     assert x.states[STATE_INDEX['yaw'], -1] == pytest.approx(0.5)
+    # the guess turns at a steady rate in time, on the graded nodes
+    assert np.array_equal(nlp.nodes, node_fractions(4))
+    assert np.allclose(x.states[STATE_INDEX['yaw']], 0.5 * nlp.nodes)
     assert x.states[STATE_INDEX['u'], 0] == pytest.approx(trim_states(z)['u'])
     assert np.allclose(x.start_controls, trim_controls(z))

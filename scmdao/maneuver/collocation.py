@@ -50,7 +50,7 @@ def interval_function(vehicle, p, scheme='midpoint'):
     )
 
 
-def collocation_constraints(interval, states, controls, step, p):
+def collocation_constraints(interval, states, controls, steps, p):
     """
     The collocation rows of every interval, interval after interval.
 
@@ -62,8 +62,8 @@ def collocation_constraints(interval, states, controls, step, p):
         States at the nodes, (N_STATES, N + 1), physical units.
     controls : SX
         Controls of the intervals, (N_CONTROLS, N).
-    step : SX
-        Interval length h = T / N (s).
+    steps : sequence of SX
+        The N interval lengths h_i (s), T times the fractions of `mesh.interval_fractions`.
     p : SX
         The NLP parameters.
 
@@ -74,5 +74,5 @@ def collocation_constraints(interval, states, controls, step, p):
     """
     n = controls.shape[1]
     return ca.vertcat(
-        *[interval(states[:, i], states[:, i + 1], controls[:, i], step, p) for i in range(n)]
+        *[interval(states[:, i], states[:, i + 1], controls[:, i], steps[i], p) for i in range(n)]
     )

@@ -67,14 +67,14 @@ def path_points(states, at_nodes=True):
     return points
 
 
-def path_times(intervals, final_time, at_nodes=True):
+def path_times(nodes, final_time, at_nodes=True):
     """
     Times (s) of the path points of `path_points`.
 
     Parameters
     ----------
-    intervals : int
-        N.
+    nodes : ndarray
+        The N + 1 grid nodes as fractions of the final time (`mesh.node_fractions`).
     final_time : float
         T (s).
     at_nodes : bool
@@ -85,12 +85,13 @@ def path_times(intervals, final_time, at_nodes=True):
     ndarray
         2 N + 1 times (N + 2 without the interior nodes).
     """
-    n = intervals
+    s = np.asarray(nodes, dtype=float)
+    mids = (s[:-1] + s[1:]) / 2
     if not at_nodes:
-        s = np.concatenate([[0.0], (np.arange(n) + 0.5) / n, [1.0]])
-    else:
-        s = np.arange(2 * n + 1) / (2 * n)
-    return s * final_time
+        return np.concatenate([[0.0], mids, [1.0]]) * final_time
+    out = np.empty(2 * (s.size - 1) + 1)
+    out[0::2], out[1::2] = s, mids
+    return out * final_time
 
 
 def path_rows(function, points, p, constraints):

@@ -1,7 +1,8 @@
 """
 Direct transcription of the minimum-time heading change (SPEC equations S16, S17).
 
-Time is mapped to s = t / T on a uniform grid of N intervals; states y_0..y_N at the nodes,
+Time is mapped to s = t / T on a grid of N intervals graded towards both ends (`mesh`); states
+y_0..y_N at the nodes,
 piecewise-constant controls u_0..u_{N-1}, and the free final time T are the unknowns, with the
 implicit midpoint rule f((y_{i+1} - y_i) / h, (y_i + y_{i+1}) / 2, u_i) = 0 on each interval.
 The maneuver starts in a level trim at the design speed V with heading 0 and ends in a level
@@ -43,6 +44,7 @@ from scmdao.maneuver.end_trims import (
     trim_states,
 )
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
+from scmdao.maneuver.mesh import GRID_CLUSTERING, node_fractions
 from scmdao.maneuver.path import margins, path_constraints, violation
 from scmdao.maneuver.path_grid import path_bounds, path_function, path_points, path_rows, path_times
 from scmdao.maneuver.scaling import TIME_SCALE, TRIM_RESIDUAL_SCALE, U_SCALE, DecisionLayout
@@ -211,11 +213,15 @@ class ManeuverNLP:
     path_at_nodes : bool
         Impose the path constraints at the interior nodes too, not only at the midpoints
         (`path_grid.path_points`).
+    clustering : float
+        Grading of the time grid towards its ends (`mesh.GRID_CLUSTERING`; 0: uniform).
 
     Attributes
     ----------
     intervals : int
         N.
+    nodes : ndarray
+        The N + 1 grid nodes as fractions of the final time (`mesh.node_fractions`).
     env, opts, limits
         As given.
     layout : DecisionLayout
@@ -243,11 +249,13 @@ class ManeuverNLP:
         scheme='midpoint',
         ipopt_options=None,
         path_at_nodes=True,
+        clustering=GRID_CLUSTERING,
     ):
         if not isinstance(intervals, int) or intervals < 4:
             raise ValueError(f'intervals = {intervals!r} must be an integer >= 4')
         self.intervals, self.env, self.opts, self.limits = intervals, env, opts, limits
         self.path_at_nodes = bool(path_at_nodes)
+        self.nodes = node_fractions(intervals, clustering)
         self.layout = layout = DecisionLayout(intervals)
         x = ca.SX.sym('x', layout.size)
         p = ca.SX.sym('p', len(PARAMETER_NAMES))
@@ -260,7 +268,7 @@ class ManeuverNLP:
         d = layout.unpack(x)
         blocks = {
             'collocation': collocation_constraints(
-                interval, d.states, d.controls, d.time / intervals, p
+                interval, d.states, d.controls, [d.time * w for w in np.diff(self.nodes)], p
             )
         }
         points = path_points(d.states, self.path_at_nodes)
@@ -296,7 +304,7 @@ class ManeuverNLP:
     # ------------------------------------------------------------------------------------------
     def path_times(self, final_time):
         """Times (s) of the path-constraint points."""
-        return path_times(self.intervals, final_time, self.path_at_nodes)
+        return path_times(self.nodes, final_time, self.path_at_nodes)
 
     def parameters(self, design, heading_change):
         """NLP parameter vector from a design mapping and the heading change (rad)."""
@@ -330,7 +338,7 @@ class ManeuverNLP:
             # the turn trim's yaw rate in body axes is R^T (0, 0, Omega)
             omega = float(np.hypot(turn['q'], turn['r']) or 0.1)
             time_guess = heading_change / omega + 1.0
-        yaw = heading_change * np.linspace(0.0, 1.0, n + 1)
+        yaw = heading_change * self.nodes
         radius = speed * time_guess / heading_change
         y = np.zeros((N_STATES, n + 1))
         y[STATE_INDEX['x']] = radius * np.sin(yaw)
@@ -464,7 +472,7 @@ class ManeuverNLP:
             objective=float(sol['f']) * TIME_SCALE,
             iterations=int(st['iter_count']),
             solve_time=wall,
-            t=np.linspace(0.0, tf, n + 1),
+            t=tf * self.nodes,
             states={k: y[i] for i, k in enumerate(STATE_NAMES)},
             controls={k: d.controls[i] for i, k in enumerate(CONTROL_NAMES)},
             start_controls=dict(zip(CONTROL_NAMES, d.start_controls)),
