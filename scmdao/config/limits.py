@@ -30,7 +30,7 @@ class ControlLimits:
     thrust_max: float = 40000.0
     #: calibrated on the reference's A1 turn, 1.11 x the nominal time (docs/model.md, section 5;
     #: scmdao.maneuver.calibration)
-    cavitator_angle_max: float = 0.10167059720337086
+    cavitator_angle_max: float = 0.0999072783766837
     fin_angle_max: float = np.deg2rad(15.0)
 
     def __post_init__(self):
