@@ -40,7 +40,10 @@ def solver_options(max_iter, max_wall_time, ipopt_options=None):
         'ipopt.print_level': 0,
         'ipopt.sb': 'yes',
         'print_time': False,
-        'ipopt.tol': 1e-9,
+        # the envelope derivatives -lam_p are only as accurate as the multipliers: at tol = 1e-9
+        # they were 3.4e-4 relative off the central differences of T* on the nominal, at 1e-12
+        # 5e-5, for about as many iterations (docs/model.md 12.1)
+        'ipopt.tol': 1e-12,
         'ipopt.constr_viol_tol': 1e-9,
         'ipopt.acceptable_tol': 1e-6,
         'ipopt.max_iter': max_iter,
