@@ -41,13 +41,9 @@ BINDING = {
     'speed_band': (replace(LIM, speed_band=0.002), {}, None),
     # at 1 m depth the cavity clears the afterbody by 3 mm: the turn planes, here to 0.05 R_veh
     'planing_depth_ratio': (replace(LIM, planing_depth_ratio=0.05), {}, Environment(depth=1.0)),
-    # at 1 m depth the cavity clears the afterbody by 3 mm at the design speed; with thrust
-    # for little more than level flight the turn must slow down, and the cavity shrinks with it
-    'cavity_clearance': (
-        replace(LIM, controls=replace(LIM.controls, thrust_max=19700.0)),
-        {},
-        Environment(depth=1.0),
-    ),
+    # at 1.04 m depth (a higher cavitation number, a narrower cavity) the level trim still
+    # exists, but the cavity's offset in the turn closes it on the afterbody
+    'cavity_clearance': (LIM, {}, Environment(depth=1.04)),
     'fin_immersion': (LIM, {'fin_span': 0.075}, None),  # short fins: the top one surfaces
     'max_memory_rotation': (LIM, {}, None),  # binds on the nominal turn (calibrated)
 }
