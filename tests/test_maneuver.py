@@ -61,8 +61,9 @@ def test_other_design_solves_and_differs(nominal):
 
 
 def test_impossible_fixed_time_raises():
+    # a coarse grid: what is checked is the failure's report, not the turn
     with pytest.raises(ManeuverError, match='IPOPT status'):
-        maneuver(fixed_time=0.5, start_load_factors=(1.5,))
+        maneuver(fixed_time=0.5, start_load_factors=(1.5,), intervals=10)
 
 
 def test_design_that_cannot_trim_raises():

@@ -1,9 +1,10 @@
 """
 The two calibrated maneuver scalars re-derived (SPEC sections 10-11; docs/model.md, section 5).
 
-The default suite checks that each calibrated value brackets its target: a small step either
-side puts the target between the two times, so the calibration's root lies within that step.
-The slow checks re-run the calibrations themselves.
+The default suite checks the two maneuver facts at the calibrated values (the nominal time and
+the A1 ratio, each to 0.2 %). The slow checks show that each calibrated value brackets its
+target (a 3 % step either side puts the target between the two times, so the calibration's root
+lies within that step; each step is a new NLP structure to build) and re-run the calibrations.
 """
 
 import json
@@ -36,12 +37,19 @@ def test_nominal_time_at_the_calibrated_rotation_limit():
     assert maneuver().time == pytest.approx(cal.NOMINAL_MANEUVER_TIME, rel=2e-3)
 
 
+def test_a1_ratio_at_the_calibrated_cavitator_limit():
+    # SPEC section 11: T(A1) / T(nominal) = 5.55 / 4.99
+    assert maneuver(A1_DESIGN).time / maneuver().time == pytest.approx(cal.A1_TIME_RATIO, rel=2e-3)
+
+
+@pytest.mark.slow
 def test_rotation_limit_brackets_the_nominal_time():
     k = LIM.max_memory_rotation
     slow, fast = maneuver(limits=_rotation(0.97 * k)).time, maneuver(limits=_rotation(1.03 * k))
     assert slow > cal.NOMINAL_MANEUVER_TIME > fast.time
 
 
+@pytest.mark.slow
 def test_cavitator_limit_brackets_the_a1_ratio():
     c = LIM.controls.cavitator_angle_max
     ratios = []
