@@ -23,7 +23,7 @@ from scmdao.maps.reader import COMPARED_FIELDS, read_map
 from scmdao.maps.run import run_map
 from scmdao.problem.case import load_case
 from tests.coarse import coarse_case
-from tests.test_random_restart import build, rr
+from tests.drivers.test_random_restart import build, rr
 
 MPIEXEC = Path(sys.executable).with_name('mpiexec')
 HAVE_MPI = MPIEXEC.exists() and all(
@@ -124,7 +124,9 @@ def test_two_rank_random_search_equals_serial_search(tmp_path):
     p = build(serial, tmp_path / 'serial.sql')
     p.run_driver()
     p.cleanup()
-    run = mpirun(['-m', 'tests.mpi_random_restart', str(tmp_path / 'mpi.sql'), '4'], module=True)
+    run = mpirun(
+        ['-m', 'tests.drivers.mpi_random_restart', str(tmp_path / 'mpi.sql'), '4'], module=True
+    )
     par = json.loads(run.stdout.strip().splitlines()[-1])
     assert par['copies'] == 2
     assert par['x'] == pytest.approx(p.get_val('x')[0], abs=1e-12)

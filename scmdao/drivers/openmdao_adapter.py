@@ -36,9 +36,9 @@ only here:
   and ``_num_colors`` (`SampleHooks`); and a model's vectors are ``System._outputs`` and
   ``_inputs`` (`set_analysis_values_nan`).
 
-`ASSUMED` lists every one of these attributes; tests/test_openmdao_adapter.py checks that each
-exists and behaves as assumed on the installed OpenMDAO, and fails naming the OpenMDAO version
-and the attribute when an upgrade breaks one.
+`ASSUMED` lists every one of these attributes; tests/drivers/test_openmdao_adapter.py checks that
+each exists and behaves as assumed on the installed OpenMDAO, and fails naming the OpenMDAO
+version and the attribute when an upgrade breaks one.
 """
 
 import contextlib

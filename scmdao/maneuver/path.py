@@ -4,8 +4,8 @@ The path constraints of the maneuver: one table of what they are, their units, s
 Each constraint is evaluated on a state y (the 12 states) as a physical quantity; the NLP row is
 that value divided by its reference ``ref``, and its bounds are the physical bounds divided by the
 same ``ref``. Rows and bounds are therefore scaled in this one place, and the limits in force are
-exactly the limits of `ManeuverLimits` (tests/test_maneuver_limits.py shows each active at its
-documented value).
+exactly the limits of `ManeuverLimits` (tests/maneuver/test_maneuver_limits.py shows each active
+at its documented value).
 """
 
 from dataclasses import dataclass

@@ -64,7 +64,7 @@ class TrimSolve(om.ExplicitComponent):
     design; the outputs are set to NaN first, so that no value of an earlier design is recorded.
 
     Partials are central finite differences of the re-solved NLP: the map drivers take none, and
-    tests/test_maps.py checks the thrust partials against the envelope theorem (-lam_p).
+    tests/maps/test_maps.py checks the thrust partials against the envelope theorem (-lam_p).
     """
 
     def initialize(self):

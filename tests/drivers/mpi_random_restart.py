@@ -1,8 +1,9 @@
 """
-Test helper, run by tests/test_mpi.py as ``mpiexec -n K python -m tests.mpi_random_restart OUT B``.
+Test helper, run by tests/test_mpi.py as
+``mpiexec -n K python -m tests.drivers.mpi_random_restart OUT B``.
 
-Runs the islands problem of tests/test_random_restart.py with the RandomRestart driver, search
-batches of B samples spread over the ranks, recording to OUT (per-rank files under MPI), and
+Runs the islands problem of tests/drivers/test_random_restart.py with the RandomRestart driver,
+search batches of B samples spread over the ranks, recording to OUT (per-rank files under MPI), and
 prints the final design and the stage table as JSON on rank 0.
 """
 
@@ -11,7 +12,7 @@ import sys
 
 from openmdao.utils.mpi import MPI
 
-from tests.test_random_restart import build, rr
+from tests.drivers.test_random_restart import build, rr
 
 
 def main(out, batch):

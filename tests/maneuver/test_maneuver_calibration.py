@@ -18,9 +18,9 @@ from scmdao.maneuver import calibration as cal
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS as LIM
 from scmdao.maneuver.solve import maneuver
 
-#: The A1 optimum (cases/a1_reduced.toml), as recorded in docs/model.md; tests/test_problem.py
-#: re-finds it with the study.
-A1 = json.loads((Path(__file__).parent / 'data' / 'a1_optimum.json').read_text())
+#: The A1 optimum (cases/a1_reduced.toml), as recorded in docs/model.md;
+#: tests/problem/test_problem.py re-finds it with the study.
+A1 = json.loads((Path(__file__).parents[1] / 'data' / 'a1_optimum.json').read_text())
 A1_DESIGN = {**nominal_design(), **A1['design']}
 
 

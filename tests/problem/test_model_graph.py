@@ -8,7 +8,7 @@ from scmdao.config import registry
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import load_case
 
-CASES = sorted((Path(__file__).resolve().parents[1] / 'cases').glob('*.toml'))
+CASES = sorted((Path(__file__).resolve().parents[2] / 'cases').glob('*.toml'))
 
 
 def _sources(prob):

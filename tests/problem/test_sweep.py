@@ -9,8 +9,8 @@ from scmdao.problem.study import run_sweep
 
 def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path, monkeypatch):
     # each point's history and configuration plots are asked for, not drawn: drawing them was a
-    # third of this test's time and is what tests/test_plots.py checks (a plot that fails never
-    # fails a run, so drawing them here checked nothing)
+    # third of this test's time and is what tests/problem/test_plots.py checks (a plot that fails
+    # never fails a run, so drawing them here checked nothing)
     asked = []
     monkeypatch.setattr(plots, 'write_plots', lambda cases, out: asked.append((cases, out)))
     case = case_from_dict(
