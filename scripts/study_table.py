@@ -29,6 +29,8 @@ def _active_constraints(folder, design):
     """Names of the inequality constraints at a bound in the recorded case nearest the optimum."""
     import openmdao.api as om
 
+    from scmdao.core.violation import bound_array
+
     reader = om.CaseReader(str(folder / 'cases.sql'))
     meta = reader.problem_metadata['variables']
     best, best_gap = None, np.inf
@@ -53,9 +55,8 @@ def _active_constraints(folder, design):
             continue
         v = np.ravel(value)
         for side in ('lower', 'upper'):
-            b = m.get(side)
-            if b is None or abs(float(np.max(np.abs(b)))) >= 1e29:
-                continue
+            # NaN where an entry has no bound (None, or OpenMDAO's INF_BOUND), so never active
+            b = bound_array(m.get(side), v.size)
             hit = np.abs(v - b) <= ACTIVE_TOL * np.maximum(1.0, np.abs(b))
             if hit.any():
                 idx = np.flatnonzero(hit)
