@@ -17,6 +17,7 @@ from scmdao.problem.case import load_case
 from scmdao.problem.plots import plot_configuration, plot_history
 from scmdao.problem.study import run_study
 from scmdao.trim.solve import trim
+from tests.drivers.test_random_restart import Islands as DriverIslands
 
 MIN_PNG_BYTES = 20_000
 
@@ -168,30 +169,19 @@ def test_configuration_draws_the_cavity_at_level_trim(a1):
     assert any(c.radius == pytest.approx(cav['fin_radius'], abs=1e-12) for c in circles)
 
 
-class Islands(om.ExplicitComponent):
-    """f = (x - 2.2)^2 + (y - 1)^2, g = cos(2 pi x) >= 0.8; fails for 2.27 < x < 2.33."""
+class Islands(DriverIslands):
+    """The RandomRestart test problem with a vector constraint v = (x + y, x - y) added."""
 
     def setup(self):
-        self.add_input('x', 3.6)
-        self.add_input('y', 0.0)
-        self.add_output('f')
-        self.add_output('g')
+        super().setup()
         self.add_output('v', np.zeros(2))
-        self.declare_partials('*', '*')
 
     def compute(self, i, o):
-        x = i['x'][0]
-        if x > 3.95 or 2.27 < x < 2.33:
-            raise om.AnalysisError(f'x = {x} is in a failure zone')
-        o['f'] = (i['x'] - 2.2) ** 2 + (i['y'] - 1.0) ** 2
-        o['g'] = np.cos(2 * np.pi * i['x'])
+        super().compute(i, o)
         o['v'] = [i['x'][0] + i['y'][0], i['x'][0] - i['y'][0]]
 
     def compute_partials(self, i, J):
-        J['f', 'x'] = 2 * (i['x'] - 2.2)
-        J['f', 'y'] = 2 * (i['y'] - 1.0)
-        J['g', 'x'] = -2 * np.pi * np.sin(2 * np.pi * i['x'])
-        J['g', 'y'] = 0.0
+        super().compute_partials(i, J)
         J['v', 'x'] = [[1.0], [1.0]]
         J['v', 'y'] = [[1.0], [-1.0]]
 
