@@ -4,7 +4,7 @@ Direct transcription of the minimum-time heading change (SPEC equations S16, S17
 Time is mapped to s = t / T on a grid of N intervals graded towards both ends (`mesh`); states
 y_0..y_N at the nodes,
 piecewise-constant controls u_0..u_{N-1}, and the free final time T are the unknowns, with the
-implicit midpoint rule f((y_{i+1} - y_i) / h, (y_i + y_{i+1}) / 2, u_i) = 0 on each interval.
+implicit midpoint rule f((y_{i+1} - y_i) / h_i, (y_i + y_{i+1}) / 2, u_i) = 0 on interval i.
 The maneuver starts in a level trim at the design speed V with heading 0 and ends in a level
 trim at V with heading chi: both are imposed as the trim residuals of SPEC 6 with their own
 trim controls (``u_start``, ``u_end``), so they are exact trims of the same model. Path
