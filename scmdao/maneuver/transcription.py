@@ -22,6 +22,7 @@ bounds (`bounds`), IPOPT's options (`solver_options`) and the report of the bind
 (`activity`).
 """
 
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -29,11 +30,18 @@ import casadi as ca
 import numpy as np
 
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
+from scmdao.core.block_nlp import BlockDerivatives
 from scmdao.dynamics.states import CONTROL_NAMES, N_STATES, STATE_INDEX, STATE_NAMES
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
 from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.activity import limit_activity
+from scmdao.maneuver.blocks import (
+    collocation_block,
+    end_trim_block,
+    final_heading_block,
+    path_block,
+)
 from scmdao.maneuver.bounds import decision_bounds
 from scmdao.maneuver.collocation import collocation_constraints, interval_function
 from scmdao.maneuver.end_trims import (
@@ -88,6 +96,19 @@ def _stack(blocks):
         rows[name] = slice(start, start + block.shape[0])
         start += block.shape[0]
     return ca.vertcat(*blocks.values()), rows
+
+
+#: The ways of evaluating the NLP's derivatives (`ManeuverNLP`'s ``derivatives``).
+DERIVATIVES = ('compiled', 'mapped', 'expanded')
+
+
+def _derivatives(name):
+    """The derivatives asked for, with 'auto' read from the environment."""
+    if name == 'auto':
+        name = os.environ.get('SCMDAO_MANEUVER_DERIVATIVES', 'compiled')
+    if name not in DERIVATIVES:
+        raise ValueError(f"derivatives = {name!r} must be one of {DERIVATIVES} or 'auto'")
+    return name
 
 
 class ManeuverError(RuntimeError):
@@ -215,6 +236,13 @@ class ManeuverNLP:
         (`path_grid.path_points`).
     clustering : float
         Grading of the time grid towards its ends (`mesh.GRID_CLUSTERING`; 0: uniform).
+    derivatives : str
+        How IPOPT's constraint Jacobian and Lagrangian Hessian are evaluated: ``'compiled'``
+        (the default: assembled from the derivatives of the small functions of `blocks`,
+        compiled to C once and cached on disk, `scmdao.core.compile`), ``'mapped'`` (the same
+        blocks on CasADi's virtual machine; what ``'compiled'`` falls back to without a C
+        compiler) or ``'expanded'`` (one SX graph of the whole NLP differentiated as a whole).
+        ``'auto'`` reads ``$SCMDAO_MANEUVER_DERIVATIVES``, default ``'compiled'``.
 
     Attributes
     ----------
@@ -235,6 +263,8 @@ class ManeuverNLP:
         Sizes of x and g.
     build_time : float
         Time to build the two IPOPT solvers (s).
+    derivatives : str
+        The derivatives in use: ``'compiled'``, ``'mapped'`` or ``'expanded'``.
     """
 
     def __init__(
@@ -250,6 +280,7 @@ class ManeuverNLP:
         ipopt_options=None,
         path_at_nodes=True,
         clustering=GRID_CLUSTERING,
+        derivatives='auto',
     ):
         if not isinstance(intervals, int) or intervals < 4:
             raise ValueError(f'intervals = {intervals!r} must be an integer >= 4')
@@ -296,10 +327,54 @@ class ManeuverNLP:
         nlp = {'x': x, 'p': p, 'f': f_obj, 'g': g}
         cold, warm = solver_options(max_iter, max_wall_time, ipopt_options)
         t0 = time.perf_counter()
+        self.derivatives = _derivatives(derivatives)
+        if self.derivatives != 'expanded':
+            blocks = self._blocks(veh, p, speed, scheme)
+            hf = ca.Function('objective_hessian', [x], [ca.hessian(f_obj, x)[0]])(0.0)
+            der = BlockDerivatives(
+                blocks,
+                layout.size,
+                p.shape[0],
+                hf.sparse(),
+                'scmdao_maneuver',
+                compile=self.derivatives == 'compiled',
+            )
+            self.derivatives = 'compiled' if der.compiled else 'mapped'
+            self._block_derivatives = der
+            # IPOPT sees g from the blocks and their assembled derivatives; the envelope
+            # derivatives are grad_p of the Lagrangian at the solution (`_grad_p_lagrangian`),
+            # what calc_lam_p computes from the whole graph
+            xm, pm = ca.MX.sym('x', layout.size), ca.MX.sym('p', p.shape[0])
+            f_mx = ca.Function('objective', [x], [f_obj])(xm)
+            nlp = {'x': xm, 'p': pm, 'f': f_mx, 'g': der.g_graph(xm, pm)}
+            own = {'jac_g': der.jac_g, 'hess_lag': der.hess_lag, 'calc_lam_p': False}
+            cold, warm = dict(cold, **own), dict(warm, **own)
+        self._nlp, self._warm_options = nlp, warm
         self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, cold)
-        self._warm = ca.nlpsol('maneuver_warm', 'ipopt', nlp, warm)
+        self._warm_solver = None
         self.build_time = time.perf_counter() - t0
         self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])
+
+    def _blocks(self, veh, p, speed, scheme):
+        """The constraint blocks of g, in row order (`blocks`)."""
+        r = self.rows
+        return [
+            collocation_block(veh, p, self.layout, self.nodes, r['collocation'], scheme),
+            path_block(
+                veh, p, speed, self.layout, self.path, self.limits, self.path_at_nodes, r['path']
+            ),
+            end_trim_block(
+                veh, p, speed, self.layout, slice(r['start_trim'].start, r['end_trim'].stop)
+            ),
+            final_heading_block(p, self.layout, r['final_heading']),
+        ]
+
+    @property
+    def _warm(self):
+        """The warm-start solver, built on first use (most structures are only solved cold)."""
+        if self._warm_solver is None:
+            self._warm_solver = ca.nlpsol('maneuver_warm', 'ipopt', self._nlp, self._warm_options)
+        return self._warm_solver
 
     # ------------------------------------------------------------------------------------------
     def path_times(self, final_time):
@@ -462,7 +537,11 @@ class ManeuverNLP:
         tr = np.asarray(self._f_trim_res(x, p)).ravel() * np.tile(trim_scale, 2)
         n_trim = len(END_TRIM_RESIDUALS)
 
-        lam_p = np.asarray(sol['lam_p']).ravel() * TIME_SCALE
+        if self.derivatives == 'expanded':
+            lam_p = np.asarray(sol['lam_p']).ravel() * TIME_SCALE
+        else:
+            lam_g = np.asarray(sol['lam_g']).ravel()
+            lam_p = -np.asarray(self._grad_p_lagrangian(x, p, lam_g)).ravel() * TIME_SCALE
         status = st['return_status']
         ok = status in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
         result = ManeuverResult(

@@ -1,0 +1,232 @@
+"""
+Exact sparse derivatives of an NLP whose constraints are many copies of a few small functions.
+
+A transcribed optimal control problem repeats one small function per interval (the collocation
+residual), per path point (the path constraints) and per end (the end trims). Each copy j of a
+block b sees a few local variables ``v_j = A_j x``, a linear function of the decision vector x,
+and gives the rows ``g_bj = F_b(v_j, p, d_j)`` of the constraint vector, with per-copy constant
+data d_j. Then
+
+- the constraint Jacobian is ``J_Fb(v_j) A_j`` row block by row block, and
+- the Hessian of the Lagrangian is ``lam_f H_f + sum_bj A_j^T H_b(v_j, lam_bj) A_j``, where
+  ``H_b`` is the Hessian of ``lam_bj^T F_b`` in the local variables.
+
+`BlockDerivatives` differentiates each block once, symbolically and in its few local variables
+(a block's Hessian is small and dense-ish), evaluates the local derivatives of all copies with
+``Function.map``, and assembles the global nonzeros with two constant sparse matrices computed
+once. The local functions are what gets compiled to C (`scmdao.core.compile`): their code does not
+depend on the number of copies, so one library serves every grid. The alternative, one SX graph
+of the whole NLP differentiated as a whole, repeats the same derivative code in every copy.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+
+from scmdao.core.compile import compiled
+
+
+@dataclass
+class Block:
+    """
+    One family of constraint rows: the copies of a small function.
+
+    Attributes
+    ----------
+    function : casadi.Function
+        ``F(v, p, d)`` -> the block's rows of one copy (SX, dense column output).
+    arguments : scipy.sparse matrix
+        ``A``, (copies * n_v, n_x): the local variables of copy j are rows
+        ``j n_v .. (j + 1) n_v - 1`` of ``A x``.
+    data : ndarray
+        Constant data of the copies, (n_d, copies).
+    rows : slice
+        The rows of all copies in g, copy after copy.
+    """
+
+    function: ca.Function
+    arguments: object
+    data: np.ndarray
+    rows: slice
+
+    @property
+    def copies(self):
+        """Number of copies."""
+        return self.data.shape[1]
+
+
+def local_derivatives(function):
+    """
+    The residual, the Jacobian nonzeros and the Hessian nonzeros of one block function.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        ``F(v, p, d)`` (SX).
+
+    Returns
+    -------
+    tuple
+        ``(jac, hess, jac_sparsity, hess_sparsity)``: ``jac(v, p, d)`` -> the nonzeros of
+        dF/dv; ``hess(v, p, d, lam)`` -> the nonzeros of the full (symmetric) Hessian of
+        lam^T F in v; and the two sparsities.
+    """
+    name = function.name()
+    v = ca.SX.sym('v', function.size1_in(0))
+    p = ca.SX.sym('p', function.size1_in(1))
+    d = ca.SX.sym('d', function.size1_in(2))
+    lam = ca.SX.sym('lam', function.size1_out(0))
+    f = function(v, p, d)
+    jac = ca.jacobian(f, v)
+    hess = ca.hessian(ca.dot(lam, f), v)[0]
+    return (
+        ca.Function(f'{name}_jac', [v, p, d], [jac.nz[:]]),
+        ca.Function(f'{name}_hess', [v, p, d, lam], [hess.nz[:]]),
+        jac.sparsity(),
+        hess.sparsity(),
+    )
+
+
+def _rows_of(block, n_v):
+    """For each local variable of each copy: the x indices and coefficients of its row of A."""
+    a = sp.csr_matrix(block.arguments)
+    a.sort_indices()
+    return [
+        (a.indices[a.indptr[i] : a.indptr[i + 1]], a.data[a.indptr[i] : a.indptr[i + 1]])
+        for i in range(block.copies * n_v)
+    ]
+
+
+def _triplets_jacobian(block, sparsity, n_v, offset):
+    """(row, col, local index, coefficient) of every contribution of a block to the Jacobian."""
+    rows = _rows_of(block, n_v)
+    r_loc, c_loc = sparsity.get_triplet()
+    n_f, nnz = block.function.size1_out(0), sparsity.nnz()
+    out = []
+    for j in range(block.copies):
+        base_row, base_local = block.rows.start + j * n_f, offset + j * nnz
+        for e, (r, c) in enumerate(zip(r_loc, c_loc)):
+            cols, coefs = rows[j * n_v + c]
+            out += [(base_row + r, col, base_local + e, k) for col, k in zip(cols, coefs)]
+    return out
+
+
+def _triplets_hessian(block, sparsity, n_v, offset):
+    """(row, col, local index, coefficient) of every upper-triangle Hessian contribution."""
+    rows = _rows_of(block, n_v)
+    r_loc, c_loc = sparsity.get_triplet()
+    nnz = sparsity.nnz()
+    out = []
+    for j in range(block.copies):
+        base = offset + j * nnz
+        for e, (r, c) in enumerate(zip(r_loc, c_loc)):
+            (c_a, k_a), (c_b, k_b) = rows[j * n_v + r], rows[j * n_v + c]
+            out += [
+                (c1, c2, base + e, k1 * k2)
+                for c1, k1 in zip(c_a, k_a)
+                for c2, k2 in zip(c_b, k_b)
+                if c1 <= c2
+            ]
+    return out
+
+
+def _assembly(triplets, shape, n_local):
+    """The global sparsity (CasADi's column order) and the matrix from local to global nonzeros."""
+    t = np.array(triplets, dtype=float).reshape(-1, 4)
+    row, col = t[:, 0].astype(int), t[:, 1].astype(int)
+    key = col * shape[0] + row
+    unique, where = np.unique(key, return_inverse=True)  # sorted by column, then row
+    pattern = ca.Sparsity.triplet(
+        shape[0], shape[1], (unique % shape[0]).tolist(), (unique // shape[0]).tolist()
+    )
+    m = sp.csc_matrix((t[:, 3], (where, t[:, 2].astype(int))), shape=(unique.size, n_local))
+    return pattern, ca.DM(m)
+
+
+class BlockDerivatives:
+    """
+    The constraint Jacobian and the Lagrangian Hessian of a block-structured NLP.
+
+    Parameters
+    ----------
+    blocks : sequence of Block
+        The constraint blocks; their rows must cover g.
+    n_x, n_p : int
+        Sizes of the decision and parameter vectors.
+    objective_hessian : scipy.sparse matrix
+        The constant Hessian of the objective in x, (n_x, n_x) (a linear or quadratic objective).
+    name : str
+        Name of the compiled library (its stem; the cache key adds a hash).
+    compile : bool
+        Compile the local functions to C (`scmdao.core.compile`); else, or without a compiler,
+        evaluate them on CasADi's virtual machine.
+
+    Attributes
+    ----------
+    compiled : bool
+        Whether the local functions run compiled.
+    jac_g : casadi.Function
+        ``(x, p) -> (g, jac_g_x)``, nlpsol's ``jac_g`` option.
+    hess_lag : casadi.Function
+        ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``, nlpsol's ``hess_lag`` option.
+    g : casadi.Function
+        ``(x, p) -> g``.
+    g_graph : casadi.Function
+        The same on the uncompiled functions (CasADi can differentiate it).
+    """
+
+    def __init__(self, blocks, n_x, n_p, objective_hessian, name, compile=True):
+        n_g = sum(b.rows.stop - b.rows.start for b in blocks)
+        local = []
+        for b in blocks:
+            jac, hess, jsp, hsp = local_derivatives(b.function)
+            local.append((b, jac, hess, jsp, hsp))
+        functions = [f for b, jac, hess, _, _ in local for f in (b.function, jac, hess)]
+        table = compiled(functions, name) if compile else None
+        self.compiled = table is not None
+
+        def fn(f):
+            return table[f.name()] if table is not None else f
+
+        j_trip, h_trip, j_off, h_off = [], [], 0, 0
+        for b, _, _, jsp, hsp in local:
+            n_v = b.function.size1_in(0)
+            j_trip += _triplets_jacobian(b, jsp, n_v, j_off)
+            h_trip += _triplets_hessian(b, hsp, n_v, h_off)
+            j_off += jsp.nnz() * b.copies
+            h_off += hsp.nnz() * b.copies
+        hf = sp.triu(sp.coo_matrix(objective_hessian)).tocoo()
+        h_trip += [(r, c, h_off + k, 1.0) for k, (r, c) in enumerate(zip(hf.row, hf.col))]
+        j_pattern, j_map = _assembly(j_trip, (n_g, n_x), j_off)
+        h_pattern, h_map = _assembly(h_trip, (n_x, n_x), h_off + hf.nnz)
+
+        x, p = ca.MX.sym('x', n_x), ca.MX.sym('p', n_p)
+        lam_f, lam_g = ca.MX.sym('lam_f'), ca.MX.sym('lam_g', n_g)
+        g, g_graph, jnz, hnz = [], [], [], []
+        for b, jac, hess, _, _ in local:
+            n_v, n_f, k = b.function.size1_in(0), b.function.size1_out(0), b.copies
+            v = ca.reshape(ca.mtimes(ca.DM(sp.csc_matrix(b.arguments)), x), n_v, k)
+            d = ca.DM(b.data)
+            lam = ca.reshape(lam_g[b.rows], n_f, k)
+            g.append(ca.vec(fn(b.function).map(k)(v, p, d)))
+            g_graph.append(ca.vec(b.function.map(k)(v, p, d)))
+            jnz.append(ca.vec(fn(jac).map(k)(v, p, d)))
+            hnz.append(ca.vec(fn(hess).map(k)(v, p, d, lam)))
+        hnz.append(lam_f * ca.DM(hf.data))
+        g = ca.vertcat(*g)
+        jac_g = ca.MX(j_pattern, ca.mtimes(j_map, ca.vertcat(*jnz)))
+        hess = ca.MX(h_pattern, ca.mtimes(h_map, ca.vertcat(*hnz)))
+        self.g = ca.Function('g', [x, p], [g], ['x', 'p'], ['g'])
+        #: g on the uncompiled block functions: differentiable by CasADi (a compiled library
+        #: has no derivatives), for what nlpsol derives from its oracle
+        self.g_graph = ca.Function('g', [x, p], [ca.vertcat(*g_graph)], ['x', 'p'], ['g'])
+        self.jac_g = ca.Function('jac_g', [x, p], [g, jac_g], ['x', 'p'], ['g', 'jac_g_x'])
+        self.hess_lag = ca.Function(
+            'hess_lag',
+            [x, p, lam_f, lam_g],
+            [hess],
+            ['x', 'p', 'lam_f', 'lam_g'],
+            ['triu_hess_gamma_x_x'],
+        )

@@ -1,0 +1,173 @@
+"""
+CasADi functions compiled to a shared library once, cached on disk, loaded on later runs.
+
+`compiled` generates the C code of a set of CasADi functions (``casadi.CodeGenerator``), compiles
+it with the system C compiler and loads each function back with ``casadi.external``. The library
+is cached in `cache_dir` under a name keyed by a hash of the functions (their serialized
+expression graphs), the CasADi version,
+the compiler's identity and its flags: a problem structure that was compiled once, by any run on
+this machine, is loaded in milliseconds; any change of the functions, of CasADi or of the compiler
+gives a new key. The cache is safe to delete at any time and is never part of the project.
+
+Without a working C compiler `compiled` returns None, and says so on one line of ``stderr``
+(once per process): the caller then evaluates the same functions on CasADi's virtual machine.
+"""
+
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+import casadi as ca
+
+#: Compiler flags. -O1 compiles the maneuver's derivative blocks in seconds and runs them within
+#: a few per cent of -O3 (benchmarks/bench_maneuver.py).
+DEFAULT_FLAGS = ('-O1', '-fPIC', '-shared')
+
+_said = set()
+
+
+def cache_dir():
+    """
+    The directory of the compiled libraries.
+
+    ``$SCMDAO_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/scmdao``, else ``~/.cache/scmdao``.
+
+    Returns
+    -------
+    Path
+        The directory (not created here).
+    """
+    if os.environ.get('SCMDAO_CACHE_DIR'):
+        return Path(os.environ['SCMDAO_CACHE_DIR'])
+    base = os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache'
+    return Path(base) / 'scmdao'
+
+
+def _say_once(message):
+    if message not in _said:
+        _said.add(message)
+        print(f'scmdao: {message}', file=sys.stderr)
+
+
+@lru_cache(maxsize=4)
+def compiler(name=None):
+    """
+    The C compiler and its identity, or None if there is none that runs.
+
+    Parameters
+    ----------
+    name : str or None
+        Compiler command; default ``$CC``, else ``cc``, else ``gcc``.
+
+    Returns
+    -------
+    tuple or None
+        ``(path, version line)``.
+    """
+    for cand in [name] if name else [os.environ.get('CC'), 'cc', 'gcc']:
+        if not cand:
+            continue
+        path = shutil.which(cand)
+        if path is None:
+            continue
+        try:
+            out = subprocess.run([path, '--version'], capture_output=True, text=True, timeout=30)
+        except (OSError, subprocess.SubprocessError):
+            continue
+        if out.returncode == 0:
+            return path, (out.stdout.splitlines() or [''])[0]
+    return None
+
+
+def source(functions, name):
+    """
+    The C source of a set of functions, as ``casadi.CodeGenerator`` writes it.
+
+    Parameters
+    ----------
+    functions : sequence of casadi.Function
+        The functions (their names are the symbols of the library).
+    name : str
+        Name of the generated file (without extension).
+
+    Returns
+    -------
+    str
+        The source.
+    """
+    cg = ca.CodeGenerator(name + '.c')
+    for f in functions:
+        cg.add(f)
+    return cg.dump()
+
+
+def library_key(text, compiler_id, flags):
+    """The cache key of a library: a hash of its functions, CasADi, the compiler and the flags."""
+    h = hashlib.sha256()
+    for part in (text, ca.__version__, compiler_id, ' '.join(flags)):
+        h.update(part.encode())
+        h.update(b'\0')
+    return h.hexdigest()[:20]
+
+
+def compiled(functions, name, flags=DEFAULT_FLAGS, directory=None):
+    """
+    The functions compiled (or loaded from the cache), or None without a working compiler.
+
+    Parameters
+    ----------
+    functions : sequence of casadi.Function
+        SX or MX functions with distinct names.
+    name : str
+        Stem of the library's file name.
+    flags : sequence of str
+        Compiler flags.
+    directory : path-like or None
+        Cache directory (default `cache_dir`).
+
+    Returns
+    -------
+    dict or None
+        Function name -> the compiled ``casadi.Function`` (same inputs, outputs and
+        sparsity), or None if no compiler was found or the compilation failed (said once on
+        ``stderr``).
+    """
+    cc = compiler()
+    if cc is None:
+        _say_once(
+            "no C compiler found (set CC, or install gcc): the maneuver NLP runs on CasADi's "
+            'virtual machine, several times slower'
+        )
+        return None
+    # the key hashes the functions' serialized graphs (exact, and much cheaper to make than
+    # their C source, which is generated only when the library is not in the cache)
+    graphs = '\n'.join(f.name() + '\n' + f.serialize() for f in functions)
+    folder = Path(directory) if directory is not None else cache_dir()
+    lib = folder / f'{name}_{library_key(graphs, cc[1], flags)}.so'
+    if not lib.exists():
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            _build(source(functions, name), name, cc[0], flags, lib)
+        except (OSError, subprocess.SubprocessError) as e:
+            _say_once(f"compiling {name} failed ({e}): using CasADi's virtual machine")
+            return None
+    return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
+
+
+def _build(text, name, cc, flags, lib):
+    """Compile the source into ``lib``, atomically (parallel runs may build the same one)."""
+    with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+        src = Path(tmp) / f'{name}.c'
+        src.write_text(text)
+        out = Path(tmp) / lib.name
+        run = subprocess.run(
+            [cc, *flags, str(src), '-o', str(out), '-lm'], capture_output=True, text=True
+        )
+        if run.returncode != 0:
+            raise subprocess.SubprocessError(run.stderr.strip().splitlines()[-1:] or 'error')
+        os.replace(out, lib)
