@@ -161,9 +161,15 @@ def driver_cases(path):
     tuple
         ``(reader, cases)``: the reader of the first file (for the metadata) and the cases,
         ordered by the counter in a single file; merged from several files by stage (in
-        `STAGE_ORDER`) and then iteration number.
+        `STAGE_ORDER`) and then iteration number. The last answer is kept while the files are
+        unchanged (same modification time and size), so callers must not modify it.
     """
     files = recorder_files(path)
+    # reading a file's cases back costs about 5 ms a case in OpenMDAO's reader: the plots and
+    # the report read the same finished file more than once
+    key = tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in map(Path, files))
+    if key in _DRIVER_CASES:
+        return _DRIVER_CASES[key]
     readers = [om.CaseReader(str(f)) for f in files]
     if len(readers) == 1:
         cases = sorted(readers[0].get_cases('driver', recurse=False), key=lambda c: c.counter)
@@ -179,7 +185,13 @@ def driver_cases(path):
         cases.sort(key=key)
     if not cases:
         raise ValueError(f'{path}: no driver cases recorded')
+    _DRIVER_CASES.clear()  # one file set at a time
+    _DRIVER_CASES[key] = readers[0], cases
     return readers[0], cases
+
+
+#: The last `driver_cases` answer, keyed by its files' paths, modification times and sizes.
+_DRIVER_CASES = {}
 
 
 #: The table of a recorder file that says what it holds (written by scmdao after set-up).

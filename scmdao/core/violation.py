@@ -162,3 +162,95 @@ def worst_violation(values, metadata, names=None, relative=False):
         if v > worst:
             worst, worst_name = v, name
     return worst, worst_name
+
+
+def _reference(meta, size):
+    ref = 1.0 if meta.get('ref') is None else np.asarray(meta['ref'], dtype=float)
+    if meta.get('ref0') is not None:
+        ref = ref - np.asarray(meta['ref0'], dtype=float)
+    return np.abs(np.broadcast_to(np.asarray(ref, dtype=float).ravel(), (size,)))
+
+
+class ViolationTable:
+    """
+    The bounds of a set of constraints stacked once: their violations in one vectorized pass.
+
+    `metadata_violation` per constraint costs a few dozen small numpy calls; a driver's progress
+    line needs every constraint's violation at every evaluation, so the table builds the stacked
+    bound arrays once and keeps them while the constraint set (the names and their metadata
+    objects) and the sizes stay the same. The values are the same as `metadata_violation`'s.
+
+    Parameters
+    ----------
+    metadata : Mapping
+        Constraint name -> metadata (see `metadata_violation`).
+    """
+
+    def __init__(self, metadata):
+        self.metadata = metadata
+        self._key = None
+
+    def _build(self, values):
+        names = list(self.metadata)
+        sizes = [np.asarray(values[n]).size for n in names]
+        key = (tuple(names), tuple(id(self.metadata[n]) for n in names), tuple(sizes))
+        if key == self._key:
+            return
+        self._key, self.names = key, names
+        meta = [self.metadata[n] for n in names]
+        self._lo = np.concatenate([bound_array(m.get('lower'), s) for m, s in zip(meta, sizes)])
+        self._hi = np.concatenate([bound_array(m.get('upper'), s) for m, s in zip(meta, sizes)])
+        self._eq = np.concatenate([bound_array(m.get('equals'), s) for m, s in zip(meta, sizes)])
+        self._ref = np.concatenate([_reference(m, s) for m, s in zip(meta, sizes)])
+        self._sizes = np.array(sizes)
+        self._starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+
+    def violations(self, values, relative=False):
+        """
+        The worst violation of each constraint.
+
+        Parameters
+        ----------
+        values : Mapping
+            Constraint name -> unscaled value.
+        relative : bool
+            Divide by ``|ref - ref0|`` as in `metadata_violation`.
+
+        Returns
+        -------
+        dict
+            Name -> violation (>= 0; inf where a value is NaN).
+        """
+        self._build(values)
+        if not self.names:
+            return {}
+        v = np.concatenate([np.asarray(values[n], dtype=float).ravel() for n in self.names])
+        g = np.full(v.size, -np.inf)
+        with np.errstate(invalid='ignore'):
+            g = np.where(np.isfinite(self._lo), self._lo - v, g)
+            g = np.where(np.isfinite(self._hi), np.maximum(g, v - self._hi), g)
+            g = np.where(np.isfinite(self._eq), np.abs(v - self._eq), g)
+        if relative:
+            g = g / self._ref
+        g = np.where(np.isnan(v), np.inf, g)
+        out = np.zeros(len(self.names))
+        full = self._sizes > 0
+        if full.any():
+            worst = np.maximum.reduceat(g, self._starts[full])
+            out[full] = np.maximum(worst, 0.0)
+        return dict(zip(self.names, out.tolist()))
+
+    def worst(self, values, names=None, relative=False):
+        """
+        The worst violation over the constraints (or over ``names``) and its constraint.
+
+        Returns
+        -------
+        tuple
+            ``(violation, name)`` as `worst_violation`.
+        """
+        worst, worst_name = 0.0, None
+        for name, v in self.violations(values, relative).items():
+            if (names is None or name in names) and v > worst:
+                worst, worst_name = v, name
+        return worst, worst_name

@@ -31,7 +31,7 @@ import numpy as np
 import openmdao.api as om
 from openmdao.utils.mpi import MPI
 
-from scmdao.core.violation import worst_violation
+from scmdao.core.violation import ViolationTable
 from scmdao.drivers.openmdao_adapter import FailureRecording
 from scmdao.drivers.restart_options import CASE_OPTIONS, DESCRIPTIONS, check_positive
 
@@ -71,6 +71,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._num_colors = 1
         self._record_here = True
         self._recorders = []
+        self._violation_table = None
 
     def declare_options(self):
         """Declare the options of the stages, the search and the model copies."""
@@ -306,7 +307,11 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
     def _violation(self, names=None):
         # every constraint, not only the stage's; a NaN value counts as violated (inf)
         values = self.all_constraint_values()
-        return worst_violation(values, self._all_cons, names)[0]
+        if self._violation_table is None:
+            self._violation_table = ViolationTable(self._all_cons)
+        table = self._violation_table
+        table.metadata = self._all_cons
+        return table.worst(values, names)[0]
 
     def _objective(self):
         values = self.get_objective_values(driver_scaling=True)

@@ -2,12 +2,16 @@
 
 import sys
 import time
+import weakref
 
 import numpy as np
 from openmdao.recorders.case_recorder import CaseRecorder
 
-from scmdao.core.violation import metadata_violation
+from scmdao.core.violation import ViolationTable
 from scmdao.drivers.openmdao_adapter import driver_constraints
+
+#: One stacked table of bounds per driver (rebuilt when its constraint set changes).
+_TABLES = weakref.WeakKeyDictionary()
 
 
 def constraint_violations(driver):
@@ -27,13 +31,12 @@ def constraint_violations(driver):
         inf when a value is NaN.
     """
     values = driver.get_constraint_values(driver_scaling=False)
-    return {
-        name: (
-            metadata_violation(values[name], meta),
-            metadata_violation(values[name], meta, relative=True),
-        )
-        for name, meta in driver_constraints(driver).items()
-    }
+    table = _TABLES.get(driver)
+    if table is None:
+        table = _TABLES[driver] = ViolationTable(driver_constraints(driver))
+    table.metadata = driver_constraints(driver)
+    absolute, relative = table.violations(values), table.violations(values, relative=True)
+    return {name: (absolute[name], relative[name]) for name in absolute}
 
 
 class ProgressRecorder(CaseRecorder):

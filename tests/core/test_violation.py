@@ -7,6 +7,7 @@ import openmdao.api as om
 import pytest
 
 from scmdao.core.violation import (
+    ViolationTable,
     bound_array,
     constraint_margin,
     constraint_violation,
@@ -97,3 +98,34 @@ def test_driver_violations_read_openmdao_metadata():
     assert v['x'] == pytest.approx((0.5, 5.0))
     assert v['y'] == pytest.approx((1.0, 0.5))
     assert v['w'] == (0.0, 0.0)
+
+
+def test_stacked_table_equals_the_per_constraint_violation():
+    rng = np.random.default_rng(7)
+    kinds = [
+        {'lower': 0.0},
+        {'upper': 1.0, 'ref': 10.0},
+        {'lower': -1.0, 'upper': 1.0, 'ref': 2.0, 'ref0': 1.0},
+        {'equals': 0.5, 'ref': 0.1},
+        {'lower': None, 'upper': 1e30},  # no bound at all
+        {'lower': [0.0, -1.0, 2.0], 'upper': None},
+        {'upper': 0.0},  # empty constraint
+    ]
+    sizes = [4, 1, 3, 2, 2, 3, 0]
+    meta = {f'c{i}': dict(k) for i, k in enumerate(kinds)}
+    table = ViolationTable(meta)
+    for trial in range(5):
+        values = {f'c{i}': rng.normal(scale=2.0, size=s) for i, s in enumerate(sizes)}
+        if trial == 3:
+            values['c2'][1] = np.nan
+        for relative in (False, True):
+            got = table.violations(values, relative=relative)
+            want = {n: metadata_violation(values[n], meta[n], relative) for n in meta}
+            assert got == pytest.approx(want, rel=1e-15, abs=0.0)
+            assert table.worst(values, relative=relative) == worst_violation(
+                values, meta, relative=relative
+            )
+    assert math.isinf(table.violations({**values, 'c2': np.array([0.0, np.nan, 0.0])})['c2'])
+    # a changed constraint set is seen: the table is rebuilt, not reused
+    meta['c1'] = {'upper': -10.0}
+    assert table.violations(values)['c1'] == pytest.approx(values['c1'][0] + 10.0)
