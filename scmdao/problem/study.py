@@ -33,6 +33,7 @@ from scmdao.performance.breguet import breguet_range
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import case_hash, check_case
 from scmdao.problem.progress import ProgressRecorder, constraint_violations
+from scmdao.problem.sensitivity import study_sensitivities
 from scmdao.trim.solve import TrimError, trim
 
 #: Constraint tolerance (in each constraint's own units) for a study to count as a success.
@@ -193,7 +194,16 @@ def summarize(prob, case, wall_s, opts=DEFAULT_OPTIONS):
             None if check['thrust_N'] is None else abs(check['thrust_N'] - thrust) / thrust
         ),
     }
+    summary['sensitivities'] = _sensitivities(prob, case)
     return summary
+
+
+def _sensitivities(prob, case):
+    """The post-optimal sensitivities, or the reason they could not be computed."""
+    try:
+        return study_sensitivities(prob, case)
+    except (om.AnalysisError, ValueError, np.linalg.LinAlgError) as e:
+        return {'error': f'{type(e).__name__}: {e}'}
 
 
 def _pct(new, old):
@@ -292,6 +302,7 @@ def write_report(summary, path):
     for n, v in s['constraints'].items():
         val = ', '.join(f'{x:.4g}' for x in v) if isinstance(v, list) else f'{v:.4g}'
         lines.append(f'| {n} | {val} |')
+    lines += _sensitivity_lines(s.get('sensitivities'))
     tc = s['trim_check']
     lines += [
         '',
@@ -301,6 +312,42 @@ def write_report(summary, path):
         '',
     ]
     Path(path).write_text('\n'.join(lines))
+
+
+#: The post-optimal sensitivities of the report: summary key, label, units.
+SENSITIVITY_ROWS = (
+    ('dD_dTmax_m_per_s', 'maneuver time limit T_max', 'm/s'),
+    ('dD_dn_m', 'turn load factor n', 'm'),
+    ('dD_dmass_upper_m_per_kg', 'upper mass bound', 'm/kg'),
+    ('dD_dmass_lower_m_per_kg', 'lower mass bound', 'm/kg'),
+)
+
+
+def _sensitivity_lines(sens):
+    """The report's section on the post-optimal sensitivities."""
+    if not sens:
+        return []
+    lines = ['', '## Post-optimal sensitivities of the range', '']
+    if 'error' in sens:
+        return lines + [f'Not computed: {sens["error"]}']
+    lines += [
+        'From the KKT multipliers at the optimum (scmdao.problem.sensitivity): the change of the '
+        'optimal range per unit change of each limit, to first order; zero where the limit is '
+        'not active.',
+        '',
+        '| limit | dD*/d(limit) |',
+        '|---|---:|',
+    ]
+    for key, label, units in SENSITIVITY_ROWS:
+        if sens.get(key) is not None:
+            lines.append(f'| {label} | {sens[key]:.4g} {units} |')
+    lines += [
+        '',
+        f'Relative KKT residual at the optimum: {sens["kkt_residual"]:.1e} (a converged local '
+        'optimum has about 1e-10 or less; a larger value means the optimizer stopped short and '
+        'the multipliers are estimates).',
+    ]
+    return lines
 
 
 def write_n2(prob, n2_dir, name):
