@@ -29,18 +29,17 @@ with bounded design variables; the operational constraints are named by option.
 
 import numpy as np
 import openmdao.api as om
-from openmdao.utils.mpi import MPI
 
-from scmdao.core.violation import ViolationTable
 from scmdao.drivers.openmdao_adapter import FailureRecording
 from scmdao.drivers.restart_options import CASE_OPTIONS, DESCRIPTIONS, check_positive
+from scmdao.drivers.staged import StagedDriver
 
 
 class RecordingScipyOptimizeDriver(FailureRecording, om.ScipyOptimizeDriver):
     """ScipyOptimizeDriver whose recorder marks failed analyses with ``success=0``."""
 
 
-class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
+class RandomRestartDriver(StagedDriver):
     """
     Optimum without the operational constraints, random feasible search, restricted optimum.
 
@@ -58,23 +57,19 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         The ball radius of the last run (normalized units).
     """
 
+    STAGES = ('unconstrained', 'check', 'search', 'restricted', 'final')
+    SPREAD_STAGES = ('search',)
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.stage_summary = {}
         self.radius_used = None
-        self._stage = None
         self._switches = None
         self._best_first = None
         self._last_good = None
-        self._problem_comm = None
-        self._color = 0
-        self._num_colors = 1
-        self._record_here = True
-        self._recorders = []
-        self._violation_table = None
 
     def declare_options(self):
         """Declare the options of the stages, the search and the model copies."""
+        super().declare_options()
         for name, (kind, default, _) in CASE_OPTIONS.items():
             types = {'positive': float, 'bool': bool}.get(kind, int)
             self.options.declare(
@@ -98,43 +93,6 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             desc='design variables sampled in the search and restricted to the ball in the '
             'last stage (default: all); the others keep their values or are set by sample_hook',
         )
-        self.options.declare(
-            'stage_hook',
-            default=None,
-            allow_none=True,
-            recordable=False,
-            desc='callable(problem, stage) run as each stage starts (stage one of '
-            "'unconstrained', 'check', 'search', 'restricted', 'final'), e.g. to switch off "
-            'the analyses that only the operational constraints need during the first stage',
-        )
-        self.options.declare(
-            'sample_hook',
-            default=None,
-            allow_none=True,
-            recordable=False,
-            desc='callable(problem) run after a sample is set and before it is evaluated, '
-            'e.g. to re-solve state variables (trims) for the sampled design',
-        )
-        self.options.declare(
-            'run_parallel',
-            types=bool,
-            default=False,
-            desc='under MPI, spread the samples of each search batch over the model copies',
-        )
-        self.options.declare(
-            'procs_per_model',
-            types=int,
-            default=1,
-            lower=1,
-            desc='MPI ranks per model copy when run_parallel',
-        )
-        self.options.declare(
-            'feasibility_tol',
-            types=float,
-            default=1e-6,
-            lower=0.0,
-            desc='largest constraint violation (unscaled) of a feasible point',
-        )
 
     def driver_name(self):
         """
@@ -146,77 +104,6 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             ``RandomRestart_<optimizer>``.
         """
         return f'RandomRestart_{self.options["optimizer"]}'
-
-    # --------------------------------------------------------------------------------------
-    # MPI: model copies (colors), as OpenMDAO's DOE and Analysis drivers make them
-
-    @property
-    def model_copies(self):
-        """The number of model copies the search spreads its samples over."""
-        return self._num_colors
-
-    def model_comm(self, comm):
-        """
-        Split the problem's communicator into model copies when ``run_parallel``.
-
-        Parameters
-        ----------
-        comm : MPI.Comm or FakeComm or None
-            The problem's communicator.
-
-        Returns
-        -------
-        MPI.Comm or FakeComm or None
-            This process's model copy's.
-        """
-        self._problem_comm = comm
-        self._color, self._num_colors = 0, 1
-        if not (MPI and self.options['run_parallel']) or comm.size == 1:
-            return comm
-        ppm = self.options['procs_per_model']
-        if comm.size % ppm:
-            raise RuntimeError(
-                f'{self.msginfo}: {comm.size} MPI processes cannot be split into model copies '
-                f'of procs_per_model = {ppm}; use a multiple of {ppm} processes'
-            )
-        self._num_colors = comm.size // ppm
-        self._color = comm.rank % self._num_colors
-        for recorder in self._recorders:
-            self._record_on_this_process(recorder)
-        return comm.Split(self._color)
-
-    def add_recorder(self, recorder):
-        """
-        Add a recorder to the driver (under MPI, the first rank of each model copy records).
-
-        Parameters
-        ----------
-        recorder : om.CaseRecorder
-            The recorder.
-        """
-        super().add_recorder(recorder)
-        self._recorders.append(recorder)
-        self._record_on_this_process(recorder)
-
-    def _record_on_this_process(self, recorder):
-        if MPI and self._num_colors > 1:
-            # the first rank of every model copy records (ranks 0 .. copies - 1, one per color)
-            recorder.record_on_process = self._problem_comm.rank < self._num_colors
-
-    def record_iteration(self):
-        """Record the current case, unless another model copy records this one."""
-        if self._record_here:
-            super().record_iteration()
-
-    def _copies(self, value):
-        """Gather ``value`` from every model copy (a list indexed by color)."""
-        if self._num_colors == 1:
-            return [value]
-        every = self._problem_comm.allgather((self._color, value))
-        out = [None] * self._num_colors
-        for color, v in every:
-            out[color] = v
-        return out
 
     # --------------------------------------------------------------------------------------
     # evaluation and recording
@@ -245,127 +132,8 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
                 self._best_first = (f, self._normalized())
         self._last_good = self._normalized()
 
-    def _count(self, failure):
-        if self._stage is not None:
-            row = self.stage_summary.setdefault(self._stage, {'evaluations': 0, 'failures': 0})
-            row['evaluations'] += 1
-            row['failures'] += int(failure)
-
-    def _evaluate(self, x):
-        """Run the model at normalized design x, recorded under the stage; True if it ran."""
-        if self._stage != 'search':
-            self._record_here = self._color == 0
-        self._set_normalized(x)
-        with self.case_prefix(self._stage):
-            ok = self.recorded_evaluation()
-        self.iter_count += 1
-        return ok
-
-    # --------------------------------------------------------------------------------------
-    # design-space helpers
-
-    def _bounds(self):
-        lo, hi = [], []
-        for name, meta in self._dvs.items():
-            size = meta['size']
-            lo.append(np.broadcast_to(np.asarray(meta['lower'], float), (size,)))
-            hi.append(np.broadcast_to(np.asarray(meta['upper'], float), (size,)))
-        lo, hi = np.concatenate(lo), np.concatenate(hi)
-        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-            raise RuntimeError(f'{self.msginfo}: every design variable needs finite bounds')
-        return lo, hi
-
-    def _normalized(self):
-        vals = self.get_design_var_values(driver_scaling=False)
-        x = np.concatenate([np.atleast_1d(vals[n]).ravel() for n in self._dvs])
-        return (x - self._lo) / (self._hi - self._lo)
-
-    def _set_normalized(self, xn):
-        x = self._lo + np.clip(xn, 0.0, 1.0) * (self._hi - self._lo)
-        i = 0
-        for name, meta in self._dvs.items():
-            self.set_design_var_value(name, x[i : i + meta['size']])
-            i += meta['size']
-
-    def _search_mask(self):
-        """Entries of the flattened design vector that the search samples."""
-        names = self.options['search_variables']
-        unknown = [n for n in names if n not in self._dvs]
-        if unknown:
-            raise RuntimeError(
-                f'{self.msginfo}: search_variables {unknown} are not design '
-                f'variables; design variables: {list(self._dvs)}'
-            )
-        mask = []
-        for name, meta in self._dvs.items():
-            mask += [not names or name in names] * meta['size']
-        return np.array(mask, dtype=bool)
-
     def _operational(self):
         return [n for n in self.options['operational_constraints'] if n in self._all_cons]
-
-    def _violation(self, names=None):
-        # every constraint, not only the stage's; a NaN value counts as violated (inf)
-        values = self.all_constraint_values()
-        if self._violation_table is None:
-            self._violation_table = ViolationTable(self._all_cons)
-        table = self._violation_table
-        table.metadata = self._all_cons
-        return table.worst(values, names)[0]
-
-    def _objective(self):
-        values = self.get_objective_values(driver_scaling=True)
-        return float(np.ravel(next(iter(values.values())))[0])
-
-    # --------------------------------------------------------------------------------------
-    # stages
-
-    def _enter(self, stage):
-        """Start a stage: set it and run the stage hook."""
-        self._stage = stage
-        hook = self.options['stage_hook']
-        if hook is not None and stage is not None:
-            hook(self.problem, stage)
-
-    def _local(self, stage, cons, box=None):
-        """One local optimization with the constraints ``cons`` and optional box [lo, hi]."""
-        self._enter(stage)
-        self._record_here = self._color == 0
-        bounds = None
-        if box is not None:
-            lo = self._lo + box[0] * (self._hi - self._lo)
-            hi = self._lo + box[1] * (self._hi - self._lo)
-            bounds, i = {}, 0
-            for name, meta in self._dvs.items():
-                bounds[name] = (lo[i : i + meta['size']].copy(), hi[i : i + meta['size']].copy())
-                i += meta['size']
-        every = set(cons) >= set(self._all_cons)
-        # the stage that leaves constraints out leaves the design variables that only they
-        # depend on (the turn trim's unknowns) without effect by design: the optimizer's check
-        # for such variables waits for the stage with every constraint
-        with (
-            self.case_prefix(stage),
-            self.restricted(constraints=None if every else cons, bounds=bounds),
-            self.jacobian_check(enabled=every),
-        ):
-            try:
-                failed = super().run()
-                error = None
-            except om.AnalysisError as err:
-                failed, error = True, str(err)
-        row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
-        row.update({'success': not failed, 'error': error})
-        return not failed
-
-    def _note(self, stage, x):
-        row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
-        row.update(
-            {
-                'objective': self._objective(),
-                'max_violation': self._violation(),
-                'x': [float(v) for v in x],
-            }
-        )
 
     def _radius(self, path_length):
         r = self.options['radius']
@@ -386,12 +154,7 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
             Failure flag: True if no feasible design was found.
         """
         self.stage_summary = {}
-        model = self.problem.model
-        # the driver's own metadata (bounds unscaled), through the model's public accessors
-        self._dvs = model.get_design_vars()
-        cons = model.get_constraints()
-        self._all_cons = {n: cons[n] for n in self.active_constraint_names()}
-        self._lo, self._hi = self._bounds()
+        self._setup_design_space()
         self._switches = [] if self.options['radius_from_switches'] else None
         tol = self.options['feasibility_tol']
         operational = set(self._operational())
@@ -450,30 +213,11 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
                 step = rng.normal(size=int(mask.sum()))
                 d[mask] = step * r * rng.random() ** (1.0 / mask.sum()) / np.linalg.norm(step)
                 batch.append(np.clip(x1 + d, 0.0, 1.0))
-            mine, last = [], None
-            for b, xs in enumerate(batch):
-                if b % self._num_colors != self._color:
-                    continue
-                # every sample has its own case number, whichever model copy evaluates it
-                self.iter_count = base + done + b
-                try:
-                    xs = self._prepare(xs, hook)
-                    ran = self._evaluate(xs)
-                    row = (done + b, ran, ran and self._violation() <= tol, xs, None)
-                except Exception as err:
-                    if self._num_colors == 1:
-                        raise
-                    # the other copies wait in the gather below: raise everywhere, not here only
-                    row = (done + b, False, False, xs, f'{type(err).__name__}: {err}')
-                mine.append(row)
-                last = done + b
-            results = sorted((r for part in self._copies(mine) for r in part), key=lambda r: r[0])
-            errors = [(k, e) for k, _, _, _, e in results if e is not None]
-            if errors:
-                k, e = errors[0]
-                raise RuntimeError(f'{self.msginfo}: the search stopped on sample {k}: {e}')
-            failures += sum(1 for _, ran, _, _, _ in results if not ran)
-            feasible = [(k, xs) for k, _, ok, xs, _ in results if ok]
+            results, last = self._spread(
+                batch, hook, lambda: self._violation() <= tol, base + done, k0=done
+            )
+            failures += sum(1 for _, ran, _, _ in results if not ran)
+            feasible = [(k, xs) for k, _, ok, xs in results if ok]
             done += len(batch)
             if feasible:
                 kf, xf = feasible[0]
@@ -496,14 +240,6 @@ class RandomRestartDriver(FailureRecording, om.ScipyOptimizeDriver):
         if xf is not None:
             self._note('search', xf)
         return xf
-
-    def _prepare(self, xs, hook):
-        """Set a sample and run the sample hook; the sample as the hook left it."""
-        if hook is None:
-            return xs
-        self._set_normalized(xs)
-        hook(self.problem)
-        return self._normalized()
 
     def _restricted(self, xf, r, tol, mask=None):
         """Stage 4: optimize with every constraint in the ball of radius r around xf."""
