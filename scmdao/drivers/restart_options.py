@@ -1,9 +1,10 @@
 """
-The RandomRestart options a case file sets, defined once for the driver and the case schema.
+The options a case file sets for the staged drivers, defined once for the driver and the schema.
 
-`scmdao.drivers.random_restart.RandomRestartDriver` declares these options from `CASE_OPTIONS`;
-`scmdao.problem.case` checks a case's ``[driver]`` table with `case_options`, against the same
-table. This module imports no OpenMDAO, so that a case file is checked before the model loads.
+`scmdao.drivers.random_restart.RandomRestartDriver` declares its options from `CASE_OPTIONS`,
+`scmdao.drivers.global_search.GlobalSearchDriver` from `GLOBAL_OPTIONS`; `scmdao.problem.case`
+checks a case's ``[driver]`` table with `case_options`, against the same tables. This module
+imports no OpenMDAO, so that a case file is checked before the model loads.
 """
 
 import math
@@ -38,15 +39,52 @@ DESCRIPTIONS = {
 }
 
 
+#: The samplers of the GlobalSearch driver (``scipy.stats.qmc``, scrambled and seeded).
+SAMPLERS = ('sobol', 'lhs')
+
+#: The GlobalSearch options a case file may set, as `CASE_OPTIONS`.
+GLOBAL_OPTIONS = {
+    'n_samples': ('count', 64, 'an integer >= 1 (samples of the design box)'),
+    'sampler': ('choice', 'sobol', f'one of {list(SAMPLERS)}'),
+    'seed': ('integer', 0, 'an integer'),
+    'n_screen': (
+        'count',
+        8,
+        'an integer >= 1 (best cheap-feasible samples evaluated with every constraint)',
+    ),
+    'n_starts': ('count', 3, 'an integer >= 1 (local optimizations from distinct candidates)'),
+    'cluster_distance': (
+        'nonnegative',
+        0.1,
+        'a number >= 0 (normalized max-norm distance, each variable scaled to [0, 1])',
+    ),
+}
+
+#: The ``desc`` of each GlobalSearch option.
+GLOBAL_DESCRIPTIONS = {
+    'n_samples': 'number of samples of the normalized design box in the sample stage',
+    'sampler': "quasi-random sampler of the sample stage: 'sobol' or 'lhs' (Latin hypercube), "
+    'scrambled and seeded',
+    'seed': 'seed of the sampler',
+    'n_screen': 'number of cheap-feasible samples, best objective first, evaluated with every '
+    'constraint (the expensive ones too) in the screen stage',
+    'n_starts': 'number of local optimizations, each from the best of a distinct basin',
+    'cluster_distance': 'normalized max-norm distance under which two candidates count as the '
+    'same basin',
+}
+
+
 def check_positive(name, value):
     """An OpenMDAO ``check_valid``: the option's value must be > 0."""
     if not value > 0.0:
         raise ValueError(f"Value ({value}) of option '{name}' must be > 0.")
 
 
-def case_options(table, where='driver', error=InputError, type_error=InputTypeError):
+def case_options(
+    table, where='driver', error=InputError, type_error=InputTypeError, options=CASE_OPTIONS
+):
     """
-    The RandomRestart options of a case's driver table, checked and completed with defaults.
+    A staged driver's options of a case's driver table, checked and completed with defaults.
 
     Parameters
     ----------
@@ -56,23 +94,30 @@ def case_options(table, where='driver', error=InputError, type_error=InputTypeEr
         The table's name, for messages (``driver.radius = ...``).
     error, type_error : type
         The exceptions of a bad value and of a value of the wrong type.
+    options : dict
+        The driver's table: `CASE_OPTIONS` (RandomRestart) or `GLOBAL_OPTIONS` (GlobalSearch).
 
     Returns
     -------
     dict
-        Every key of `CASE_OPTIONS`, as the driver's option takes it.
+        Every key of ``options``, as the driver's option takes it.
     """
     out = {}
-    for key, (kind, default, allowed) in CASE_OPTIONS.items():
+    for key, (kind, default, allowed) in options.items():
         v = table.get(key, default)
         msg = f'{where}.{key} = {v!r} must be {allowed}'
         if kind == 'bool':
             if not isinstance(v, bool):
                 raise type_error(msg)
-        elif kind == 'positive':
+        elif kind == 'choice':
+            if not isinstance(v, str):
+                raise type_error(msg)
+            if v not in SAMPLERS:
+                raise error(msg)
+        elif kind in ('positive', 'nonnegative'):
             if not is_number(v):
                 raise type_error(msg)
-            if not (math.isfinite(v) and v > 0.0):
+            if not (math.isfinite(v) and (v > 0.0 if kind == 'positive' else v >= 0.0)):
                 raise error(msg)
             v = float(v)
         else:

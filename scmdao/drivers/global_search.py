@@ -1,0 +1,313 @@
+"""
+GlobalSearchDriver: sample the whole design box, screen the cheap-feasible, optimize locally.
+
+A second strategy for a disconnected feasible set, next to RandomRestart (docs/drivers.md).
+RandomRestart follows one path (the optimum without the operational constraints) and looks for
+a feasible point near its end; GlobalSearch looks at the whole design box first, so that it can
+find a better island far from that path, and spends its expensive evaluations (named by
+``expensive_constraints``, in scmdao the maneuver time) on the few samples worth it:
+
+1. ``sample``: ``n_samples`` points of the normalized design box (each design variable mapped
+   to [0, 1] by its bounds) from a scrambled, seeded quasi-random sequence (``sampler``:
+   ``scipy.stats.qmc`` Sobol' or Latin hypercube); each is set, ``sample_hook`` is called, the
+   model evaluated and recorded, and judged on the violation of its cheap (non-expensive)
+   constraints. The stage hook (called with ``'sample'``) is where a problem switches off the
+   analyses that only the expensive constraints need: the driver cannot skip a component;
+2. ``screen``: the cheap-feasible samples (if there are none, the ``n_screen`` with the least
+   cheap violation), best objective first; the best ``n_screen`` are evaluated again with every
+   constraint. Those feasible overall are the candidates; if none is, every screened sample is,
+   least violation first;
+3. ``local``: the candidates are clustered greedily (best first; one within
+   ``cluster_distance``, in the normalized max norm over the sampled variables, of a kept one is
+   dropped), and a local optimization (the driver's own optimizer, every constraint, the full
+   bounds) runs from each of the first ``n_starts``, recorded under ``local0``, ``local1``, ...;
+4. ``final``: the best feasible design evaluated in the screen and local stages is set,
+   evaluated and recorded (if there is none, the least-violating, and the run fails).
+
+A failed analysis (``om.AnalysisError``) is recorded with ``success=0`` and its message, and
+counts as an infeasible point; in a local run it ends that run, and the driver goes on with the
+next start. Under MPI with ``run_parallel`` the samples of the sample and screen stages are
+spread over the model copies as RandomRestart spreads its search (`StagedDriver._spread`: every
+sample has its own case number, results are gathered on every rank), so that a run on K ranks
+records the cases of a serial run. The local runs are not spread: every model copy makes every
+local run, one after the other, and the first copy records them (a local run from each copy at
+once would need case numbers that do not depend on how long the other runs are).
+"""
+
+import math
+
+import numpy as np
+from scipy.stats import qmc
+
+from scmdao.drivers.restart_options import GLOBAL_DESCRIPTIONS, GLOBAL_OPTIONS, SAMPLERS
+from scmdao.drivers.staged import StagedDriver
+
+
+class GlobalSearchDriver(StagedDriver):
+    """
+    Quasi-random samples of the design box, screened, then local optimizations from the best.
+
+    Parameters
+    ----------
+    **kwargs : dict
+        Driver options.
+
+    Attributes
+    ----------
+    stage_summary : dict
+        Stage name -> dict with ``evaluations``, ``failures``, ``feasible`` (how many),
+        ``objective`` (the best feasible one), ``max_violation`` (the worst over the stage's
+        evaluated points) and, for ``local``, ``runs`` (one row per start), after a run.
+    candidates : list of dict
+        The screened samples kept as candidates (``sample``, ``objective``, ``violation``,
+        ``x``), best first, and whether each started a local run (``start``).
+    """
+
+    STAGES = ('sample', 'screen', 'local', 'final')
+    SPREAD_STAGES = ('sample', 'screen')
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.candidates = []
+        self._best = None
+        self._least = None
+        self._local_run = None
+
+    def declare_options(self):
+        """Declare the options of the stages, the samples and the model copies."""
+        super().declare_options()
+        for name, (kind, default, _) in GLOBAL_OPTIONS.items():
+            # a choice is checked by its values (OpenMDAO takes values or types, not both)
+            types = None if kind == 'choice' else {'nonnegative': float}.get(kind, int)
+            self.options.declare(
+                name,
+                types=types,
+                default=default,
+                values=SAMPLERS if kind == 'choice' else None,
+                lower={'count': 1, 'nonnegative': 0.0}.get(kind),
+                desc=GLOBAL_DESCRIPTIONS[name],
+            )
+        self.options.declare(
+            'expensive_constraints',
+            types=list,
+            default=[],
+            desc='names of the constraints that are expensive to evaluate (in scmdao, the '
+            'maneuver time): the sample stage judges a sample without them, and only the '
+            'n_screen best cheap-feasible samples are evaluated with them',
+        )
+        self.options.declare(
+            'search_variables',
+            types=list,
+            default=[],
+            desc='design variables sampled (default: all); the others keep their values or are '
+            'set by sample_hook',
+        )
+
+    def driver_name(self):
+        """
+        The driver part of the recorded case names.
+
+        Returns
+        -------
+        str
+            ``GlobalSearch_<optimizer>``.
+        """
+        return f'GlobalSearch_{self.options["optimizer"]}'
+
+    # --------------------------------------------------------------------------------------
+    # evaluation
+
+    def on_evaluation(self, failure):
+        """
+        Count the evaluation; in a local run, keep the best feasible point.
+
+        Parameters
+        ----------
+        failure : bool
+            True if the analysis failed.
+        """
+        self._count(failure)
+        if failure or self._stage != 'local':
+            return
+        violation, objective = self._judge_all()
+        self._consider(violation, objective, self._normalized())
+        row = self._local_run
+        row['evaluations'] += 1
+        if violation <= self.options['feasibility_tol']:
+            if row['objective'] is None or objective < row['objective']:
+                row['objective'] = objective
+
+    def _judge_all(self):
+        return float(self._violation()), self._objective()
+
+    def _consider(self, violation, objective, x):
+        """Keep the best feasible and the least-violating point evaluated with everything."""
+        if violation <= self.options['feasibility_tol']:
+            if self._best is None or objective < self._best[1]:
+                self._best = (violation, objective, np.array(x))
+        if self._least is None or (violation, objective) < self._least[:2]:
+            self._least = (violation, objective, np.array(x))
+
+    def _draw(self, n, d):
+        """``n`` points of [0, 1]^d from the seeded, scrambled sampler."""
+        seed = self.options['seed']
+        if self.options['sampler'] == 'sobol':
+            engine = qmc.Sobol(d, scramble=True, rng=seed)
+            # the first n points of a sequence of 2^m (its balance needs a power of 2)
+            return engine.random_base2(max(0, math.ceil(math.log2(n))))[:n]
+        return qmc.LatinHypercube(d, scramble=True, rng=seed).random(n)
+
+    def _expensive(self):
+        names = self.options['expensive_constraints']
+        unknown = [n for n in names if n not in self._all_cons]
+        if unknown:
+            raise RuntimeError(
+                f'{self.msginfo}: expensive_constraints {unknown} are not constraints; '
+                f'constraints: {list(self._all_cons)}'
+            )
+        return names
+
+    def _row(self, stage, rows, evaluations=None):
+        """The stage's summary row from its gathered ``(k, ran, (violation, objective), x)``."""
+        tol = self.options['feasibility_tol']
+        ran = [r for r in rows if r[1]]
+        feasible = [r for r in ran if r[2][0] <= tol]
+        best = min(feasible, key=lambda r: (_key(r[2][1]), r[0])) if feasible else None
+        row = self.stage_summary.setdefault(stage, {})
+        row.update(
+            {
+                'evaluations': len(rows) if evaluations is None else evaluations,
+                'failures': len(rows) - len(ran),
+                'feasible': len(feasible),
+                'objective': None if best is None else best[2][1],
+                'max_violation': max((r[2][0] for r in ran), default=None),
+                'x': None if best is None else [float(v) for v in best[3]],
+            }
+        )
+
+    # --------------------------------------------------------------------------------------
+    # stages
+
+    def run(self):
+        """
+        Run the four stages.
+
+        Returns
+        -------
+        bool
+            Failure flag: True if no feasible design was found.
+        """
+        self.stage_summary, self.candidates = {}, []
+        self._best = self._least = None
+        self._setup_design_space()
+        tol = self.options['feasibility_tol']
+        expensive = set(self._expensive())
+        cheap = [n for n in self._all_cons if n not in expensive]
+        hook = self.options['sample_hook']
+        mask = self._search_mask()
+        if not mask.any():
+            raise RuntimeError(f'{self.msginfo}: no design variable to sample')
+        x0 = self._normalized()
+
+        # 1. sample: the design box, judged on the cheap constraints
+        self._enter('sample')
+        self._record_here = True
+        points = []
+        for p in self._draw(self.options['n_samples'], int(mask.sum())):
+            x = x0.copy()
+            x[mask] = p
+            points.append(x)
+        samples, _ = self._spread(
+            points,
+            hook,
+            lambda: (float(self._violation(cheap)), self._objective()),
+            self.iter_count,
+        )
+        self._row('sample', samples)
+
+        # 2. screen: the best cheap-feasible samples, evaluated with every constraint
+        self._enter('screen')
+        n_screen = self.options['n_screen']
+        ran = [r for r in samples if r[1]]
+        pool = [r for r in ran if r[2][0] <= tol]
+        if not pool:
+            pool = sorted(ran, key=lambda r: (_key(r[2][0]), r[0]))[:n_screen]
+        pool = sorted(pool, key=lambda r: (_key(r[2][1]), r[0]))[:n_screen]
+        screened, _ = self._spread([r[3] for r in pool], hook, self._judge_all, self.iter_count)
+        self._row('screen', screened)
+        found = []
+        for (k, _, _, _), (_, ok, judged, x) in zip(pool, screened, strict=True):
+            if ok:
+                self._consider(*judged, x)
+                found.append({'sample': k, 'violation': judged[0], 'objective': judged[1], 'x': x})
+        feasible = [c for c in found if c['violation'] <= tol]
+        if feasible:
+            cands = sorted(feasible, key=lambda c: (_key(c['objective']), c['sample']))
+        else:
+            cands = sorted(found, key=lambda c: (_key(c['violation']), _key(c['objective'])))
+        self.stage_summary['screen']['screened_samples'] = [r[0] for r in pool]
+
+        # 3. local: one optimization from the best candidate of each distinct basin
+        starts = self._distinct(cands, mask)[: self.options['n_starts']]
+        runs = []
+        for j, c in enumerate(starts):
+            c['start'] = j
+            self._local_run = {
+                'start': j,
+                'sample': c['sample'],
+                'evaluations': 0,
+                'objective': None,
+            }
+            # every start from a cold state (the hook resets what the last run left warm)
+            self._stage = 'local'
+            self._prepare(c['x'], hook)
+            self._set_normalized(c['x'])
+            ok = self._local('local', list(self._all_cons), prefix=f'local{j}')
+            self._local_run['success'] = ok
+            self._local_run['error'] = self.stage_summary['local'].pop('error')
+            self.stage_summary['local'].pop('success')
+            runs.append(self._local_run)
+        self.candidates = [
+            {**c, 'x': [float(v) for v in c['x']], 'start': c.get('start')} for c in cands
+        ]
+        if runs:
+            row = self.stage_summary['local']
+            local_best = [r['objective'] for r in runs if r['objective'] is not None]
+            row.update(
+                {
+                    'runs': runs,
+                    'success': all(r['success'] for r in runs),
+                    'objective': min(local_best) if local_best else None,
+                }
+            )
+
+        # 4. final: the best feasible design seen with every constraint
+        self._enter('final')
+        chosen = self._best or self._least
+        if chosen is None:  # every sample failed or no sample was screened
+            self._set_normalized(x0)
+            self._stage = None
+            return True
+        ok = self._evaluate(chosen[2])
+        if ok:
+            self._note('final', chosen[2])
+        final = self.stage_summary['final']
+        final['feasible'] = bool(ok and final['max_violation'] <= tol)
+        self._stage = None
+        return not final['feasible']
+
+    def _distinct(self, cands, mask):
+        """The candidates, best first, without those within cluster_distance of a better one."""
+        dist = self.options['cluster_distance']
+        kept = []
+        for c in cands:
+            x = np.asarray(c['x'])[mask]
+            near = [np.max(np.abs(x - np.asarray(k['x'])[mask])) for k in kept]
+            if all(d >= dist and d > 0.0 for d in near):
+                kept.append(c)
+        return kept
+
+
+def _key(v):
+    """A sort key of a number that puts NaN last."""
+    return math.inf if v is None or not math.isfinite(v) else v
