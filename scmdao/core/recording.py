@@ -15,8 +15,19 @@ import openmdao.api as om
 
 from scmdao.core.identity import case_hash
 
-#: Order of the stages of a RandomRestart run (the prefix of its case names).
-STAGE_ORDER = ('', 'unconstrained', 'check', 'search', 'restricted', 'final')
+#: Order of the stages of a RandomRestart or GlobalSearch run (the prefix of its case names;
+#: GlobalSearch numbers its local runs: ``local0``, ``local1``, ...).
+STAGE_ORDER = (
+    '',
+    'unconstrained',
+    'check',
+    'search',
+    'restricted',
+    'sample',
+    'screen',
+    'local',
+    'final',
+)
 
 #: OpenMDAO's reports that a run with ``--reports`` writes (those OpenMDAO produces by default).
 REPORTS = ('n2', 'scaling', 'total_coloring', 'optimizer', 'inputs')
@@ -179,8 +190,10 @@ def driver_cases(path):
         def key(c):
             # a run_driver(case_prefix=...) prefix comes before the stage: 'pfx_search'
             stage = case_stage(c.name).rsplit('_', 1)[-1]
+            m = re.fullmatch(r'(local)(\d+)', stage)
+            stage, run = (m.group(1), int(m.group(2))) if m else (stage, 0)
             order = STAGE_ORDER.index(stage) if stage in STAGE_ORDER else len(STAGE_ORDER)
-            return order, case_iteration(c.name)
+            return order, run, case_iteration(c.name)
 
         cases.sort(key=key)
     if not cases:

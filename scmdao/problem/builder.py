@@ -16,6 +16,7 @@ from scmdao.config.limits import DEFAULT_LIMITS
 from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.parallel import world_comm
 from scmdao.core.recording import add_recorders, problem_options
+from scmdao.drivers.global_search import GlobalSearchDriver
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
 from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.maneuver.maneuver_comp import Maneuver
@@ -38,7 +39,7 @@ def _trim_start(case, load_factor):
 
 
 def _retrim_hook(case, conditions, limits):
-    """A RandomRestart sample hook: the standalone trims of the sampled design as its trims."""
+    """A sample hook: the standalone trims of the sampled design as its trims (both drivers)."""
 
     def hook(prob):
         design = dict(case.design)
@@ -61,10 +62,16 @@ def _retrim_hook(case, conditions, limits):
     return hook
 
 
+#: The stages of the staged drivers that do not judge by the maneuver: RandomRestart's first
+#: (it leaves the operational constraints out), GlobalSearch's sampling (the maneuver time is
+#: its expensive constraint, evaluated in the screen stage for the best samples only).
+NO_MANEUVER_STAGES = ('unconstrained', 'sample')
+
+
 def _stage_hook(prob, stage):
-    """A RandomRestart stage hook: no maneuver solve in the stage that does not constrain it."""
+    """A staged driver's stage hook: no maneuver solve in a stage that does not constrain it."""
     for comp in prob.model.system_iter(recurse=True, typ=Maneuver):
-        comp.active = stage != 'unconstrained'
+        comp.active = stage not in NO_MANEUVER_STAGES
 
 
 def _set_trim(prob, group, z, limits):
@@ -147,7 +154,7 @@ def build_problem(
     limits : ControlLimits
         Control bounds of the trims.
     driver : bool
-        Attach the case's driver (ScipyOptimizeDriver SLSQP).
+        Attach the case's driver (SLSQP, RandomRestart or GlobalSearch).
     recorder : om.CaseRecorder or None
         Recorder to attach to the driver (design variables, objective, constraints and all
         outputs of the model).
@@ -170,11 +177,11 @@ def build_problem(
     check_case(case)
     world = world_comm()
     parallel = world is not None
-    if parallel and driver and case.driver['name'] != 'RandomRestart':
+    if parallel and driver and case.driver['name'] not in ('RandomRestart', 'GlobalSearch'):
         raise CaseError(
             f'driver.name = {case.driver["name"]!r} runs one optimization, which does not '
             f'spread over {world.size} MPI processes; run it without mpiexec, or use '
-            f"'RandomRestart', whose search spreads its samples over the processes"
+            f"'RandomRestart' or 'GlobalSearch', which spread their samples over the processes"
         )
     prob = om.Problem(name=name or case.name, **problem_options(reports))
     model = prob.model
@@ -227,6 +234,27 @@ def build_problem(
                 sample_hook=_retrim_hook(case, conditions, limits),
                 stage_hook=_stage_hook,
                 search_batch=drv['search_batch'],
+                run_parallel=parallel,
+            )
+        elif drv['name'] == 'GlobalSearch':
+            # the maneuver time is the expensive constraint: sampled designs are judged without
+            # it (the stage hook switches the maneuver off), the best screened with it
+            expensive = [registry.MANEUVER_TIME.name] if case.maneuver is not None else []
+            prob.driver = GlobalSearchDriver(
+                optimizer='SLSQP',
+                maxiter=drv['maxiter'],
+                tol=drv['tol'],
+                disp=False,
+                n_samples=drv['n_samples'],
+                sampler=drv['sampler'],
+                seed=drv['seed'],
+                n_screen=drv['n_screen'],
+                n_starts=drv['n_starts'],
+                cluster_distance=drv['cluster_distance'],
+                expensive_constraints=expensive,
+                search_variables=list(case.bounds),
+                sample_hook=_retrim_hook(case, conditions, limits),
+                stage_hook=_stage_hook,
                 run_parallel=parallel,
             )
         else:

@@ -15,10 +15,12 @@ from scmdao.config import registry
 from scmdao.config.environment import Environment
 from scmdao.core.errors import InputError, integer, number
 from scmdao.core.identity import case_hash  # noqa: F401 (re-exported with the schema)
-from scmdao.drivers.restart_options import CASE_OPTIONS, case_options
+from scmdao.drivers.restart_options import CASE_OPTIONS, GLOBAL_OPTIONS, case_options
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 
-DRIVERS = ('SLSQP', 'RandomRestart')
+DRIVERS = ('SLSQP', 'RandomRestart', 'GlobalSearch')
+#: The options of each driver beyond ``maxiter``, ``tol`` and ``objective_ref``.
+DRIVER_OPTIONS = {'SLSQP': {}, 'RandomRestart': CASE_OPTIONS, 'GlobalSearch': GLOBAL_OPTIONS}
 _TOP_KEYS = {
     'name',
     'description',
@@ -38,7 +40,9 @@ _DRIVER_KEYS = {
     'tol',
     'objective_ref',
     *CASE_OPTIONS,
+    *GLOBAL_OPTIONS,
 }
+_COMMON_KEYS = {'name', 'maxiter', 'tol', 'objective_ref'}
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
 
@@ -102,6 +106,24 @@ def _bounds(key, lo, hi, start=None):
         )
 
 
+def _driver_options(name, table):
+    """The options of driver ``name`` in a driver table, checked; keys of another refused."""
+    options = DRIVER_OPTIONS[name]
+    foreign = sorted(k for k in set(table) - set(options) if k in _DRIVER_KEYS - _COMMON_KEYS)
+    if foreign:
+        owners = [d for d in DRIVERS if set(foreign) <= set(DRIVER_OPTIONS[d])]
+        if not owners:
+            raise CaseError(
+                f'driver keys {foreign} are not options of driver.name = {name!r}; allowed: '
+                f'{sorted(_COMMON_KEYS | set(options))}'
+            )
+        need = ' or '.join(repr(d) for d in owners)
+        raise CaseError(f'driver keys {foreign} need driver.name = {need}, not {name!r}')
+    if not options:
+        return {}
+    return case_options(table, error=CaseError, type_error=CaseTypeError, options=options)
+
+
 @dataclass
 class Case:
     """
@@ -133,7 +155,7 @@ class Case:
         Maneuver constraint settings (``max_time`` s, ``heading_change_deg``), or None.
     driver : dict
         ``name``, ``maxiter``, ``tol``, ``objective_ref`` (the range, in m, that scales the
-        objective), and the RandomRestart options when that driver is chosen.
+        objective), and the RandomRestart or GlobalSearch options when that driver is chosen.
     source : str or None
         Path of the file the case came from.
     """
@@ -290,14 +312,7 @@ def case_from_dict(data, name='case', source=None):
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
     ref = _num('driver.objective_ref', drv_t.get('objective_ref', 1.0e4), positive=True)
     drv = {'name': dname, 'maxiter': maxiter, 'tol': tol, 'objective_ref': ref}
-    restart_keys = set(CASE_OPTIONS)
-    if dname != 'RandomRestart' and restart_keys & set(drv_t):
-        raise CaseError(
-            f'driver keys {sorted(restart_keys & set(drv_t))} need '
-            f"driver.name = 'RandomRestart', not {dname!r}"
-        )
-    if dname == 'RandomRestart':
-        drv.update(case_options(drv_t, error=CaseError, type_error=CaseTypeError))
+    drv.update(_driver_options(dname, drv_t))
 
     return Case(
         name=cname,
@@ -399,14 +414,7 @@ def check_case(case):
     _int('driver.maxiter', drv.get('maxiter', 200), 1)
     _num('driver.tol', drv.get('tol', 1e-9), positive=True)
     _num('driver.objective_ref', drv.get('objective_ref', 1.0e4), positive=True)
-    restart_keys = set(CASE_OPTIONS)
-    if name != 'RandomRestart' and restart_keys & set(drv):
-        raise CaseError(
-            f'driver keys {sorted(restart_keys & set(drv))} need '
-            f"driver.name = 'RandomRestart', not {name!r}"
-        )
-    if name == 'RandomRestart':
-        case_options(drv, error=CaseError, type_error=CaseTypeError)
+    _driver_options(name, drv)
     if case.maneuver is not None:
         _num('constraints.maneuver.max_time', case.maneuver.get('max_time'), positive=True)
     if case.sweep is not None:

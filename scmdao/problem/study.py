@@ -386,7 +386,9 @@ def _interrupted_summary(case, out, err, wall, resumed):
         'n_recorded_cases': n,
         'last_recorded': last,
         'recorder': str(rec),
-        'resume': f'scmdao run {case.source or case.name + ".toml"} --out {out} --resume',
+        # GlobalSearch cannot resume (run_study): its way on is the same run again
+        'resume': f'scmdao run {case.source or case.name + ".toml"} --out {out}'
+        + ('' if case.driver['name'] == 'GlobalSearch' else ' --resume'),
         'case_hash': case_hash(case),
         'wall_s': float(wall),
     }
@@ -450,6 +452,14 @@ def run_study(
         ``status: "interrupted"``.
     """
     check_case(case)
+    if resume and case.driver['name'] == 'GlobalSearch':
+        # a resume starts the driver from the last recorded design; GlobalSearch does not start
+        # from a design (it samples the whole box), so it would redo every stage
+        raise InputError(
+            f'--resume: case {case.name!r} uses driver GlobalSearch, which cannot continue a '
+            'run (its stages do not start from a design); run it again without --resume (the '
+            'same seed gives the same run)'
+        )
     comm = world_comm()
     if comm is not None and resume:
         raise InputError('--resume is for serial runs; run the resumed study without mpiexec')
