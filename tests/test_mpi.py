@@ -23,6 +23,7 @@ from scmdao.maps.reader import COMPARED_FIELDS, read_map
 from scmdao.maps.run import run_map
 from scmdao.problem.case import load_case
 from tests.coarse import coarse_case
+from tests.drivers.test_global_search import build_expensive, expensive_driver
 from tests.drivers.test_random_restart import build, rr
 
 MPIEXEC = Path(sys.executable).with_name('mpiexec')
@@ -141,6 +142,30 @@ def test_two_rank_random_search_equals_serial_search(tmp_path):
             'driver', recurse=False, out_stream=None
         )
         assert any(n.startswith('search') for n in names)
+    # read together, the per-rank files hold exactly the serial run's cases, in its order
+    assert _recorded(tmp_path / 'mpi.sql') == _recorded(tmp_path / 'serial.sql')
+
+
+def test_two_rank_global_search_equals_serial_search(tmp_path):
+    """GlobalSearch's sample and screen stages on 2 ranks: the serial run's cases and optimum."""
+    serial = expensive_driver()
+    p = build_expensive(serial, tmp_path / 'serial.sql')
+    assert p.run_driver().success
+    p.cleanup()
+    run = mpirun(['-m', 'tests.drivers.mpi_global_search', str(tmp_path / 'mpi.sql')], module=True)
+    par = json.loads(run.stdout.strip().splitlines()[-1])
+    assert par['copies'] == 2
+    assert par['x'] == pytest.approx(p.get_val('x')[0], abs=1e-12)
+    assert par['y'] == pytest.approx(p.get_val('y')[0], abs=1e-12)
+    for stage, row in serial.stage_summary.items():
+        assert par['stages'][stage]['evaluations'] == row['evaluations']
+        assert par['stages'][stage]['failures'] == row['failures']
+    for rank in (0, 1):
+        names = om.CaseReader(str(tmp_path / f'mpi.sql_{rank}')).list_cases(
+            'driver', recurse=False, out_stream=None
+        )
+        assert any(n.startswith('sample') for n in names)
+        assert any(n.startswith('screen') for n in names)
     # read together, the per-rank files hold exactly the serial run's cases, in its order
     assert _recorded(tmp_path / 'mpi.sql') == _recorded(tmp_path / 'serial.sql')
 

@@ -107,9 +107,14 @@ def build_expensive(driver, path, x0=2.95):
 BEST_T = (BEST_X - 2.2) ** 2 + 0.7**2  # 0.4995
 
 
+def expensive_driver(**kw):
+    opts = dict(n_samples=64, n_screen=6, expensive_constraints=['t'], stage_hook=stage_hook)
+    return gs(**{**opts, **kw})
+
+
 def test_expensive_constraint_is_evaluated_at_screened_points_only(tmp_path):
     n_screen = 6
-    d = gs(n_samples=64, n_screen=n_screen, expensive_constraints=['t'], stage_hook=stage_hook)
+    d = expensive_driver(n_screen=n_screen)
     p = build_expensive(d, tmp_path / 'gs.sql')
     assert p.run_driver().success
     assert p.get_val('x')[0] == pytest.approx(BEST_X, abs=1e-6)
