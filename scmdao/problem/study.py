@@ -182,7 +182,8 @@ def summarize(prob, case, wall_s, opts=DEFAULT_OPTIONS):
         summary['nominal']['maneuver_time_s'] = _maneuver_time(nominal, case, opts)
     if hasattr(driver, 'stage_summary'):
         summary['stages'] = driver.stage_summary
-        summary['radius'] = driver.radius_used
+        if hasattr(driver, 'radius_used'):  # RandomRestart's
+            summary['radius'] = driver.radius_used
     # The standalone trim of the optimum, to compare with the optimizer's trim unknowns.
     full = dict(case.design)
     full.update(design)
