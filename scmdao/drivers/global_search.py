@@ -19,8 +19,12 @@ find a better island far from that path, and spends its expensive evaluations (n
    least violation first;
 3. ``local``: the candidates are clustered greedily (best first; one within
    ``cluster_distance``, in the normalized max norm over the sampled variables, of a kept one is
-   dropped), and a local optimization (the driver's own optimizer, every constraint, the full
-   bounds) runs from each of the first ``n_starts``, recorded under ``local0``, ``local1``, ...;
+   dropped), and a local optimization (the driver's own optimizer, the full bounds) runs from
+   each of the first ``n_starts``, recorded under ``local0``, ``local1``, .... With
+   ``cheap_first`` (the default) and expensive constraints, each run is the reference strategy
+   from that start: optimize without the expensive constraints (``local0_cheap``, stage hook
+   ``'local_cheap'``), evaluate that optimum with every constraint (``local0_check``), and
+   optimize with every constraint from it (``local0``) only if it violates one;
 4. ``final``: the best feasible design evaluated in the screen and local stages is set,
    evaluated and recorded (if there is none, the least-violating, and the run fails).
 
@@ -78,7 +82,9 @@ class GlobalSearchDriver(StagedDriver):
         super().declare_options()
         for name, (kind, default, _) in GLOBAL_OPTIONS.items():
             # a choice is checked by its values (OpenMDAO takes values or types, not both)
-            types = None if kind == 'choice' else {'nonnegative': float}.get(kind, int)
+            types = (
+                None if kind == 'choice' else {'nonnegative': float, 'bool': bool}.get(kind, int)
+            )
             self.options.declare(
                 name,
                 types=types,
@@ -262,10 +268,14 @@ class GlobalSearchDriver(StagedDriver):
             self._stage = 'local'
             self._prepare(c['x'], hook)
             self._set_normalized(c['x'])
-            ok = self._local('local', list(self._all_cons), prefix=f'local{j}')
+            if expensive and self.options['cheap_first'] and self._cheap_optimum(j, cheap):
+                ok = True  # its optimum without the expensive constraints meets them all
+            else:
+                ok = self._local('local', list(self._all_cons), prefix=f'local{j}')
+                self._local_run['error'] = self.stage_summary['local'].pop('error')
+                self.stage_summary['local'].pop('success')
             self._local_run['success'] = ok
-            self._local_run['error'] = self.stage_summary['local'].pop('error')
-            self.stage_summary['local'].pop('success')
+            self._local_run.setdefault('error', None)
             runs.append(self._local_run)
         self.candidates = [
             {**c, 'x': [float(v) for v in c['x']], 'start': c.get('start')} for c in cands
@@ -295,6 +305,30 @@ class GlobalSearchDriver(StagedDriver):
         final['feasible'] = bool(ok and final['max_violation'] <= tol)
         self._stage = None
         return not final['feasible']
+
+    def _cheap_optimum(self, j, cheap):
+        """
+        Start j's optimization without the expensive constraints, then its check.
+
+        The stage hook gets ``'local_cheap'`` (where a problem switches its expensive analyses
+        off), then ``'local'`` for the check of the optimum with every constraint, which is
+        recorded and considered like any point of a local run. True if that optimum is feasible
+        (the run is done); otherwise the design is left at it, for the run with every constraint.
+        """
+        ok = self._local('local_cheap', cheap, prefix=f'local{j}_cheap')
+        row = self.stage_summary.pop('local_cheap')
+        self._local_run['cheap_success'] = ok
+        self._local_run['cheap_error'] = row.get('error')
+        self._enter('local')
+        self._stage = 'local'  # the check counts as a point of this local run
+        self._record_here = self._color == 0
+        with self.case_prefix(f'local{j}_check'):
+            evaluated = self.recorded_evaluation()
+        self.iter_count += 1
+        if not evaluated:
+            return False
+        violation = self._violation()
+        return ok and violation <= self.options['feasibility_tol']
 
     def _distinct(self, cands, mask):
         """The candidates, best first, without those within cluster_distance of a better one."""

@@ -58,6 +58,7 @@ GLOBAL_OPTIONS = {
         0.1,
         'a number >= 0 (normalized max-norm distance, each variable scaled to [0, 1])',
     ),
+    'cheap_first': ('bool', True, 'true or false'),
 }
 
 #: The ``desc`` of each GlobalSearch option.
@@ -71,6 +72,9 @@ GLOBAL_DESCRIPTIONS = {
     'n_starts': 'number of local optimizations, each from the best of a distinct basin',
     'cluster_distance': 'normalized max-norm distance under which two candidates count as the '
     'same basin',
+    'cheap_first': 'each local run first optimizes without the expensive constraints, checks '
+    'that optimum with every constraint, and optimizes with every constraint from it only if it '
+    'violates one (the reference strategy from each start)',
 }
 
 

@@ -17,6 +17,7 @@ them against its internal evaluation (`scmdao.trim.couplings`), and their partia
 import numpy as np
 import openmdao.api as om
 
+from scmdao.config import registry
 from scmdao.config.options import declare_environment, declare_model_options
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
@@ -81,6 +82,13 @@ class Maneuver(om.ExplicitComponent):
         declare_model_options(self.options)
         declare_couplings(self.options)
         self.options.declare(
+            'level_trim_guess',
+            types=bool,
+            default=False,
+            desc="take the study's level-trim unknowns as inputs (level_<name>): a further start "
+            "of the maneuver's own level trim, tried when its default starts fail",
+        )
+        self.options.declare(
             'limits',
             types=ManeuverLimits,
             default=DEFAULT_MANEUVER_LIMITS,
@@ -93,6 +101,15 @@ class Maneuver(om.ExplicitComponent):
         for n, (units, desc) in _INPUTS.items():
             self.add_input(n, val=_NOM[n], units=units, desc=desc)
         add_coupling_inputs(self)
+        if self.options['level_trim_guess']:
+            for q in registry.TRIM_UNKNOWNS:
+                self.add_input(
+                    f'level_{q.name}',
+                    val=np.zeros(q.shape),
+                    units=q.units,
+                    desc=f"{q.desc} of the study's level trim: a start of the maneuver's own "
+                    'level trim (no derivative: the trim it reaches is a function of the design)',
+                )
         self.add_output(
             'maneuver_time', val=5.0, units='s', desc='minimum time of the heading change, T_mocp'
         )
@@ -154,6 +171,14 @@ class Maneuver(om.ExplicitComponent):
             self._write(self.result, outputs)
             return
         warm = self.result if self.options['warm_start'] else None
+        guess = None
+        if self.options['level_trim_guess']:
+            guess = np.concatenate(
+                [
+                    np.asarray(inputs[f'level_{q.name}'], float).ravel()
+                    for q in registry.TRIM_UNKNOWNS
+                ]
+            )
         self.n_solves += 1
         try:
             r = maneuver(
@@ -164,6 +189,7 @@ class Maneuver(om.ExplicitComponent):
                 opts=self.options['model_options'],
                 limits=self.options['limits'],
                 warm_start=warm,
+                level_guess=guess,
             )
         except (ManeuverError, ValueError) as err:
             # no value of an earlier design may be recorded with this failed one

@@ -97,9 +97,16 @@ def _design(design, speed):
     return d
 
 
-def _level_trim(d, env, opts, limits, warm_start):
-    """The level trim that starts the maneuver: from the default guess, else from a warm start."""
+def _level_trim(d, env, opts, limits, warm_start, level_guess=None):
+    """
+    The level trim that starts the maneuver.
+
+    From the default starts, else from the given guess (a study's own level trim), else from a
+    warm start's first node.
+    """
     guesses = [None]
+    if level_guess is not None:
+        guesses.append(np.asarray(level_guess, dtype=float))
     if warm_start is not None:
         y0 = [
             warm_start.states[k][0] for k in ('roll', 'pitch', 'yaw', 'u', 'v', 'w', 'p', 'q', 'r')
@@ -217,6 +224,7 @@ def maneuver(
     starts=1,
     raise_on_failure=True,
     max_wall_time=MAX_WALL_TIME,
+    level_guess=None,
 ):
     """
     Solve the minimum-time heading change of a design (SPEC section 7).
@@ -257,6 +265,10 @@ def maneuver(
         for a problem structure also builds its NLP (cached), which the bound does not count.
         When it is spent the running solve is stopped and no further start is tried; the error
         says so.
+    level_guess : array_like or None
+        The 15 unknowns of a level trim of this design (in ``TRIM_UNKNOWNS`` order), for
+        instance the study's own: tried as a start of the maneuver's level trim when the default
+        starts fail (a trim that the standalone starts miss, on another branch).
 
     Returns
     -------
@@ -292,7 +304,7 @@ def maneuver(
     if warm_start is not None:
         attempt(nlp.predict(warm_start, p), warm=warm_start.multipliers)
     if not (results and results[-1].success) and not budget.hit:
-        level = _level_trim(d, env, opts, limits, warm_start)
+        level = _level_trim(d, env, opts, limits, warm_start, level_guess)
         tried = 0
         for n in (*start_load_factors, *FALLBACK_LOAD_FACTORS):
             if sum(r.success for r in results) >= starts:

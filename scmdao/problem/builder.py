@@ -65,7 +65,7 @@ def _retrim_hook(case, conditions, limits):
 #: The stages of the staged drivers that do not judge by the maneuver: RandomRestart's first
 #: (it leaves the operational constraints out), GlobalSearch's sampling (the maneuver time is
 #: its expensive constraint, evaluated in the screen stage for the best samples only).
-NO_MANEUVER_STAGES = ('unconstrained', 'sample')
+NO_MANEUVER_STAGES = ('unconstrained', 'sample', 'local_cheap')
 
 
 def _stage_hook(prob, stage):

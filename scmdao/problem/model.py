@@ -139,8 +139,13 @@ def build_model(
                 couplings=True,
                 environment=env,
                 model_options=model_options,
+                level_trim_guess=trims == 'driver',
             ),
             promotes_inputs=list(SHARED_INPUTS),
             promotes_outputs=[registry.MANEUVER_TIME.name],
         )
+        if trims == 'driver':
+            # the study's level trim, a further start of the maneuver's own (no derivative)
+            for q in registry.TRIM_UNKNOWNS:
+                model.connect(f'{registry.LEVEL_TRIM}.{q.name}', f'maneuver.level_{q.name}')
     return conditions

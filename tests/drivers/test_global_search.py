@@ -59,8 +59,9 @@ class Expensive(om.ExplicitComponent):
     """
     t = y, the expensive constraint t <= 0.3, that fails (AnalysisError) for x > 2.5.
 
-    Its stage hook switches it off in the sample stage (and RandomRestart's first stage): the
-    output is then NaN. ``counts`` holds its evaluations by stage.
+    Its stage hook switches it off in the sample stage, the first part of each local run
+    (``local_cheap``) and RandomRestart's first stage: the output is then NaN. ``counts``
+    holds its evaluations by stage.
     """
 
     def setup(self):
@@ -83,7 +84,7 @@ class Expensive(om.ExplicitComponent):
 def stage_hook(prob, stage):
     comp = prob.model.e
     comp.stage = stage
-    comp.active = stage not in ('sample', 'unconstrained')
+    comp.active = stage not in ('sample', 'unconstrained', 'local_cheap')
 
 
 def build_expensive(driver, path, x0=2.95):
@@ -112,9 +113,10 @@ def expensive_driver(**kw):
     return gs(**{**opts, **kw})
 
 
-def test_expensive_constraint_is_evaluated_at_screened_points_only(tmp_path):
+@pytest.mark.parametrize('cheap_first', [True, False])
+def test_expensive_constraint_is_evaluated_at_screened_points_only(tmp_path, cheap_first):
     n_screen = 6
-    d = expensive_driver(n_screen=n_screen)
+    d = expensive_driver(n_screen=n_screen, cheap_first=cheap_first)
     p = build_expensive(d, tmp_path / 'gs.sql')
     assert p.run_driver().success
     assert p.get_val('x')[0] == pytest.approx(BEST_X, abs=1e-6)
@@ -131,6 +133,14 @@ def test_expensive_constraint_is_evaluated_at_screened_points_only(tmp_path):
     # and none of the screened is feasible (t = y > 0.3): the local runs start from the least
     # violating, and reach y = 0.3
     assert s['screen']['feasible'] == 0
+    runs = s['local']['runs']
+    if cheap_first:
+        # every run optimized without t first: its optimum (y = 1 on the strip) violates
+        # t <= 0.3, so the run with every constraint followed
+        assert all('cheap_success' in r for r in runs)
+        assert 'local_cheap' not in counts
+    else:
+        assert not any('cheap_success' in r for r in runs)
     p.cleanup()
     cases = cases_of(tmp_path / 'gs.sql')
     failed = [c for c in cases if not c.success]

@@ -1,5 +1,8 @@
 """The minimum-time maneuver: nominal figure, exact trims, path constraints, derivatives, errors."""
 
+import json
+from pathlib import Path
+
 import numpy as np
 import openmdao.api as om
 import pytest
@@ -199,3 +202,16 @@ def test_one_nlp_per_structure_however_it_is_asked_for():
     nlp = maneuver_nlp(20)
     assert maneuver_nlp(20, DEFAULT_ENVIRONMENT, DEFAULT_OPTIONS, DEFAULT_MANEUVER_LIMITS) is nlp
     assert maneuver_nlp(intervals=20, limits=DEFAULT_MANEUVER_LIMITS) is nlp
+
+
+def test_the_study_level_trim_starts_the_maneuver_where_the_default_starts_miss():
+    # a cheap optimum of C-active found by GlobalSearch (tests/data/level_trim_branch.json): its
+    # level trim has the cavitator at its limit, a branch none of the standalone trim's four
+    # default starts reaches (they end infeasible), so the maneuver could not start there
+    data = json.loads(Path('tests/data/level_trim_branch.json').read_text())
+    design, z = data['design'], np.array(data['level_trim'])
+    with pytest.raises(ManeuverError, match='cannot trim in level flight'):
+        maneuver(design, intervals=10)
+    # (the maneuver's start trim is its own, an unknown of its NLP, started from that trim)
+    r = maneuver(design, intervals=10, level_guess=z)
+    assert r.success and r.trim_residual_norm[0] < 1e-8 and r.path_violation < 1e-6
