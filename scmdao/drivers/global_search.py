@@ -24,7 +24,9 @@ find a better island far from that path, and spends its expensive evaluations (n
    ``cheap_first`` (the default) and expensive constraints, each run is the reference strategy
    from that start: optimize without the expensive constraints (``local0_cheap``, stage hook
    ``'local_cheap'``), evaluate that optimum with every constraint (``local0_check``), and
-   optimize with every constraint from it (``local0``) only if it violates one;
+   optimize with every constraint from it (``local0``) only if it violates one. With ``polish``
+   (the default) each run that ended well runs once more from its end (``local0_polish``),
+   after ``sample_hook`` has re-set the state there;
 4. ``final``: the best feasible design evaluated in the screen and local stages is set,
    evaluated and recorded (if there is none, the least-violating, and the run fails).
 
@@ -265,15 +267,13 @@ class GlobalSearchDriver(StagedDriver):
                 'objective': None,
             }
             # every start from a cold state (the hook resets what the last run left warm)
-            self._stage = 'local'
-            self._prepare(c['x'], hook)
-            self._set_normalized(c['x'])
-            if expensive and self.options['cheap_first'] and self._cheap_optimum(j, cheap):
-                ok = True  # its optimum without the expensive constraints meets them all
-            else:
-                ok = self._local('local', list(self._all_cons), prefix=f'local{j}')
-                self._local_run['error'] = self.stage_summary['local'].pop('error')
-                self.stage_summary['local'].pop('success')
+            ok = self._one_run(f'local{j}', c['x'], hook, expensive, cheap)
+            if ok and self.options['polish']:
+                # again from where it ended, with the state the hook sets there (scmdao: the
+                # standalone trims, which may lie on a better branch than the run's own)
+                self._local_run['polished'] = self._one_run(
+                    f'local{j}_polish', self._normalized(), hook, expensive, cheap
+                )
             self._local_run['success'] = ok
             self._local_run.setdefault('error', None)
             runs.append(self._local_run)
@@ -306,23 +306,35 @@ class GlobalSearchDriver(StagedDriver):
         self._stage = None
         return not final['feasible']
 
-    def _cheap_optimum(self, j, cheap):
+    def _one_run(self, tag, x, hook, expensive, cheap):
+        """One local run from normalized x, its cases under ``tag``; True if it ended well."""
+        self._stage = 'local'
+        self._prepare(x, hook)
+        self._set_normalized(x)
+        if expensive and self.options['cheap_first'] and self._cheap_optimum(tag, cheap):
+            return True  # its optimum without the expensive constraints meets them all
+        ok = self._local('local', list(self._all_cons), prefix=tag)
+        self._local_run['error'] = self.stage_summary['local'].pop('error')
+        self.stage_summary['local'].pop('success')
+        return ok
+
+    def _cheap_optimum(self, tag, cheap):
         """
-        Start j's optimization without the expensive constraints, then its check.
+        A local run (cases under ``tag``) without the expensive constraints, then its check.
 
         The stage hook gets ``'local_cheap'`` (where a problem switches its expensive analyses
         off), then ``'local'`` for the check of the optimum with every constraint, which is
         recorded and considered like any point of a local run. True if that optimum is feasible
         (the run is done); otherwise the design is left at it, for the run with every constraint.
         """
-        ok = self._local('local_cheap', cheap, prefix=f'local{j}_cheap')
+        ok = self._local('local_cheap', cheap, prefix=f'{tag}_cheap')
         row = self.stage_summary.pop('local_cheap')
         self._local_run['cheap_success'] = ok
         self._local_run['cheap_error'] = row.get('error')
         self._enter('local')
         self._stage = 'local'  # the check counts as a point of this local run
         self._record_here = self._color == 0
-        with self.case_prefix(f'local{j}_check'):
+        with self.case_prefix(f'{tag}_check'):
             evaluated = self.recorded_evaluation()
         self.iter_count += 1
         if not evaluated:

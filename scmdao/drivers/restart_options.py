@@ -59,6 +59,7 @@ GLOBAL_OPTIONS = {
         'a number >= 0 (normalized max-norm distance, each variable scaled to [0, 1])',
     ),
     'cheap_first': ('bool', True, 'true or false'),
+    'polish': ('bool', True, 'true or false'),
 }
 
 #: The ``desc`` of each GlobalSearch option.
@@ -75,6 +76,9 @@ GLOBAL_DESCRIPTIONS = {
     'cheap_first': 'each local run first optimizes without the expensive constraints, checks '
     'that optimum with every constraint, and optimizes with every constraint from it only if it '
     'violates one (the reference strategy from each start)',
+    'polish': 'run each local optimization that ended well once more from its end, after the '
+    'sample hook has re-set the state there (scmdao: the standalone trims of that design, which '
+    "may be on a better branch than the run's own)",
 }
 
 

@@ -48,7 +48,10 @@ def test_plain_slsqp_ends_on_the_worse_island_global_search_finds_the_better(tmp
     names = [c.name for c in cases]
     assert len(names) == len(set(names))  # no case overwrites another
     stages = {n.split('_rank')[0] for n in names}
-    assert stages == {'sample', 'screen', 'local0', 'local1', 'local2', 'final'}
+    # each local run, then its polish from where it ended (no expensive constraints here)
+    local = {f'local{j}{tag}' for j in range(3) for tag in ('', '_polish')}
+    assert stages == {'sample', 'screen', 'final'} | local
+    assert all(r['polished'] for r in d.stage_summary['local']['runs'])
     # the Islands model fails for x > 3.95 and 2.27 < x < 2.33: failed samples are recorded
     failed = [c for c in cases if not c.success]
     assert len(failed) == d.stage_summary['sample']['failures'] > 0

@@ -1,0 +1,63 @@
+"""
+The reference's strategy (SPEC section 9) on study C-active: where it starts does not decide
+where it ends. Its first stage leaves out the operational constraints and does not solve the
+maneuver (the stage hook switches it off), and its check re-solves the trims of the candidate
+before judging it, so that C-active from the nominal design and from the A2 optimum reach the
+same feasible design.
+"""
+
+import json
+import os
+from pathlib import Path
+
+os.environ.setdefault('OPENMDAO_REPORTS', '0')
+
+import pytest  # noqa: E402
+
+from scmdao.problem.case import load_case  # noqa: E402
+from scmdao.problem.study import run_study  # noqa: E402
+
+#: The A2 optimum as the A2 study reports it from the nominal (SLSQP stops short there:
+#: docs/studies.md), the start of the second run.
+A2_OPTIMUM = {
+    'cavitator_diameter': 0.04,
+    'fin_span': 0.15,
+    'fin_root_x': 2.6733160892612204,
+    'radius': 0.09055672595140007,
+    'length': 4.5,
+    'cone_length': 0.4499999999999702,
+    'aft_length': 0.044999999999971584,
+    'speed': 120.0,
+}
+
+
+def _c_active(tmp_path, name, start=None):
+    case = load_case('cases/c_active.toml')
+    if start is not None:
+        case.design = {**case.design, **start}
+    out = tmp_path / name
+    run_study(case, out, quiet=True, n2_dir=tmp_path / 'n2')
+    return json.loads((Path(out) / 'summary.json').read_text())
+
+
+def _feasible_with_the_maneuver(s):
+    assert s['success'] and s['feasible']
+    assert s['performance']['maneuver_time_s'] <= 4.5
+    return s
+
+
+def test_c_active_from_the_a2_optimum_does_not_fall_back(tmp_path):
+    # reduced form of the next test (13 s instead of 55): from the A2 optimum the driver keeps
+    # the better design it converges to, feasible with the turn and the maneuver
+    s = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_a2', A2_OPTIMUM))
+    assert s['performance']['range_m'] > 1570.0
+    assert s['sensitivities']['kkt_residual'] < 1e-9
+
+
+@pytest.mark.slow
+def test_c_active_reaches_the_same_design_from_the_nominal_and_from_the_a2_optimum(tmp_path):
+    a = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_nominal'))
+    b = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_a2', A2_OPTIMUM))
+    assert a['performance']['range_m'] == pytest.approx(b['performance']['range_m'], rel=1e-8)
+    for k, v in a['design'].items():
+        assert v == pytest.approx(b['design'][k], rel=1e-6, abs=1e-9), k
