@@ -18,6 +18,7 @@ from scmdao.core.parallel import world_comm
 from scmdao.core.recording import add_recorders, problem_options
 from scmdao.drivers.global_search import GlobalSearchDriver
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
+from scmdao.drivers.restart_options import GLOBAL_OPTIONS
 from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.problem.case import CaseError, check_case
@@ -238,19 +239,17 @@ def build_problem(
             )
         elif drv['name'] == 'GlobalSearch':
             # the maneuver time is the expensive constraint: sampled designs are judged without
-            # it (the stage hook switches the maneuver off), the best screened with it
+            # it (the stage hook switches the maneuver off), each local run optimizes without it
+            # first, and the best screened are evaluated with it. (Leaving the turn out as well,
+            # as RandomRestart's first stage does, was tried on C-active: every cheap optimum then
+            # violated the turn, and the runs with every constraint failed; docs/drivers.md.)
             expensive = [registry.MANEUVER_TIME.name] if case.maneuver is not None else []
             prob.driver = GlobalSearchDriver(
                 optimizer='SLSQP',
                 maxiter=drv['maxiter'],
                 tol=drv['tol'],
                 disp=False,
-                n_samples=drv['n_samples'],
-                sampler=drv['sampler'],
-                seed=drv['seed'],
-                n_screen=drv['n_screen'],
-                n_starts=drv['n_starts'],
-                cluster_distance=drv['cluster_distance'],
+                **{k: drv[k] for k in GLOBAL_OPTIONS},
                 expensive_constraints=expensive,
                 search_variables=list(case.bounds),
                 sample_hook=_retrim_hook(case, conditions, limits),

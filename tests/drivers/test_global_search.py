@@ -281,3 +281,24 @@ def test_resume_of_a_global_search_run_is_refused_in_one_line(tmp_path, capsys):
     assert len(err.splitlines()) == 1, err
     assert '--resume' in err and 'GlobalSearch' in err and 'without --resume' in err
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_every_case_file_option_reaches_the_driver():
+    from scmdao.drivers.restart_options import GLOBAL_OPTIONS
+    from scmdao.problem.builder import build_problem
+
+    table = {
+        'n_samples': 5,
+        'sampler': 'lhs',
+        'seed': 7,
+        'n_screen': 2,
+        'n_starts': 2,
+        'cluster_distance': 0.25,
+        'cheap_first': False,
+        'polish': False,
+    }
+    assert set(table) == set(GLOBAL_OPTIONS)  # every option of the table is set here
+    case = case_from_dict({**BASE, 'driver': {'name': 'GlobalSearch', **table}})
+    prob = build_problem(case, recorder=None)
+    for k, v in table.items():
+        assert prob.driver.options[k] == v, k
