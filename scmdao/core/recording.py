@@ -29,6 +29,11 @@ STAGE_ORDER = (
     'final',
 )
 
+#: A GlobalSearch local run's stage: ``local<j>``, ``_polish``, then ``_cheap`` or ``_check``.
+_LOCAL_RUN = re.compile(r'(?:^|_)local(\d+)(_polish)?(_cheap|_check)?$')
+#: The parts of a local run in the order they run (the full run last).
+_LOCAL_PARTS = ('_cheap', '_check', '')
+
 #: OpenMDAO's reports that a run with ``--reports`` writes (those OpenMDAO produces by default).
 REPORTS = ('n2', 'scaling', 'total_coloring', 'optimizer', 'inputs')
 
@@ -189,11 +194,15 @@ def driver_cases(path):
 
         def key(c):
             # a run_driver(case_prefix=...) prefix comes before the stage: 'pfx_search'
-            stage = case_stage(c.name).rsplit('_', 1)[-1]
-            m = re.fullmatch(r'(local)(\d+)', stage)
-            stage, run = (m.group(1), int(m.group(2))) if m else (stage, 0)
+            name = case_stage(c.name)
+            m = _LOCAL_RUN.search(name)
+            if m:  # GlobalSearch's run j: its cheap part, check, run; then the same polished
+                stage, run = 'local', int(m.group(1))
+                part = (m.group(2) is not None, _LOCAL_PARTS.index(m.group(3) or ''))
+            else:
+                stage, run, part = name.rsplit('_', 1)[-1], 0, (False, 0)
             order = STAGE_ORDER.index(stage) if stage in STAGE_ORDER else len(STAGE_ORDER)
-            return order, run, case_iteration(c.name)
+            return order, run, part, case_iteration(c.name)
 
         cases.sort(key=key)
     if not cases:

@@ -26,6 +26,9 @@ from scmdao.maneuver.transcription import ManeuverError
 from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch, declare_couplings
 
 _NOM = nominal_design()
+#: How many recent solves the component keeps, to answer a design it has just solved again:
+#: enough for a central difference over the 8 design variables and its base point (17).
+RECENT = 20
 _INPUTS = DESIGN_INPUTS
 
 
@@ -50,12 +53,14 @@ class Maneuver(om.ExplicitComponent):
         self.result = None
         self.n_solves = 0
         self._solved_at = None
+        self._recent = {}  # design (sorted items) -> result, the last RECENT solves
         self.active = True
 
     def reset(self):
         """Forget the last solution: the next evaluation solves from a cold start."""
         self.result = None
         self._solved_at = None
+        self._recent = {}
 
     def initialize(self):
         """Declare options."""
@@ -170,6 +175,15 @@ class Maneuver(om.ExplicitComponent):
             # e.g. for finite differences on other variables): nothing to solve
             self._write(self.result, outputs)
             return
+        # to 12 significant digits: finite differences come back to their base point with a
+        # rounding error (x + h - h), between the perturbations of the design and those of the
+        # trim unknowns; T* differs by that much relative, far inside the solver's tolerance
+        key = tuple(sorted((k, float(f'{v:.11e}')) for k, v in vals.items()))
+        if key in self._recent:
+            # a design solved a moment ago
+            self.result, self._solved_at = self._recent[key], vals
+            self._write(self.result, outputs)
+            return
         warm = self.result if self.options['warm_start'] else None
         guess = None
         if self.options['level_trim_guess']:
@@ -197,6 +211,9 @@ class Maneuver(om.ExplicitComponent):
             raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         self.result = r
         self._solved_at = vals
+        self._recent[key] = r
+        while len(self._recent) > RECENT:
+            self._recent.pop(next(iter(self._recent)))
         self._write(r, outputs)
 
     @staticmethod
