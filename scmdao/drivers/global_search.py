@@ -71,6 +71,11 @@ class GlobalSearchDriver(StagedDriver):
 
     STAGES = ('sample', 'screen', 'local', 'final')
     SPREAD_STAGES = ('sample', 'screen')
+    NAME = 'GlobalSearch'
+    SEARCH_VARIABLES_DESC = (
+        'design variables sampled (default: all); the others keep their values or are set by '
+        'sample_hook'
+    )
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -103,24 +108,6 @@ class GlobalSearchDriver(StagedDriver):
             'maneuver time): the sample stage judges a sample without them, and only the '
             'n_screen best cheap-feasible samples are evaluated with them',
         )
-        self.options.declare(
-            'search_variables',
-            types=list,
-            default=[],
-            desc='design variables sampled (default: all); the others keep their values or are '
-            'set by sample_hook',
-        )
-
-    def driver_name(self):
-        """
-        The driver part of the recorded case names.
-
-        Returns
-        -------
-        str
-            ``GlobalSearch_<optimizer>``.
-        """
-        return f'GlobalSearch_{self.options["optimizer"]}'
 
     # --------------------------------------------------------------------------------------
     # evaluation

@@ -59,6 +59,11 @@ class RandomRestartDriver(StagedDriver):
 
     STAGES = ('unconstrained', 'check', 'search', 'restricted', 'final')
     SPREAD_STAGES = ('search',)
+    NAME = 'RandomRestart'
+    SEARCH_VARIABLES_DESC = (
+        'design variables sampled in the search and restricted to the ball in the last stage '
+        '(default: all); the others keep their values or are set by sample_hook'
+    )
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -86,24 +91,6 @@ class RandomRestartDriver(StagedDriver):
             default=[],
             desc='names of the constraints left out of the first stage',
         )
-        self.options.declare(
-            'search_variables',
-            types=list,
-            default=[],
-            desc='design variables sampled in the search and restricted to the ball in the '
-            'last stage (default: all); the others keep their values or are set by sample_hook',
-        )
-
-    def driver_name(self):
-        """
-        The driver part of the recorded case names.
-
-        Returns
-        -------
-        str
-            ``RandomRestart_<optimizer>``.
-        """
-        return f'RandomRestart_{self.options["optimizer"]}'
 
     # --------------------------------------------------------------------------------------
     # evaluation and recording

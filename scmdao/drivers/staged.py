@@ -47,6 +47,11 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
     #: own); in the other stages only the first copy records.
     SPREAD_STAGES = ()
 
+    #: The driver's name in its case names (``<NAME>_<optimizer>``) and the ``desc`` of its
+    #: ``search_variables`` option.
+    NAME = 'Staged'
+    SEARCH_VARIABLES_DESC = 'design variables sampled (default: all)'
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.stage_summary = {}
@@ -97,6 +102,23 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
             lower=0.0,
             desc='largest constraint violation (unscaled) of a feasible point',
         )
+        self.options.declare(
+            'search_variables',
+            types=list,
+            default=[],
+            desc=self.SEARCH_VARIABLES_DESC,
+        )
+
+    def driver_name(self):
+        """
+        The driver part of the recorded case names.
+
+        Returns
+        -------
+        str
+            ``<NAME>_<optimizer>``.
+        """
+        return f'{self.NAME}_{self.options["optimizer"]}'
 
     # --------------------------------------------------------------------------------------
     # MPI: model copies (colors), as OpenMDAO's DOE and Analysis drivers make them

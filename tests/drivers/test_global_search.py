@@ -11,7 +11,7 @@ import pytest  # noqa: E402
 from scmdao.drivers.global_search import GlobalSearchDriver  # noqa: E402
 from scmdao.drivers.random_restart import RandomRestartDriver  # noqa: E402
 from scmdao.problem.case import CaseError, case_from_dict  # noqa: E402
-from tests.drivers.test_random_restart import BEST_X, Islands, build  # noqa: E402
+from tests.drivers.test_random_restart import BEST_X, build  # noqa: E402
 
 
 def gs(**kw):
@@ -91,20 +91,7 @@ def stage_hook(prob, stage):
 
 
 def build_expensive(driver, path, x0=2.95):
-    p = om.Problem(reports=False)
-    p.model.add_subsystem('c', Islands(), promotes=['*'])
-    p.model.add_subsystem('e', Expensive(), promotes=['*'])
-    p.model.add_design_var('x', lower=0.0, upper=4.0)
-    p.model.add_design_var('y', lower=-1.0, upper=2.0)
-    p.model.add_objective('f')
-    p.model.add_constraint('g', lower=0.8)
-    p.model.add_constraint('h', upper=10.0)
-    p.model.add_constraint('t', upper=0.3)
-    p.driver = driver
-    p.driver.add_recorder(om.SqliteRecorder(str(path)))
-    p.setup()
-    p.set_val('x', x0)
-    return p
+    return build(driver, path, x0=x0, expensive=Expensive())
 
 
 #: The optimum with t <= 0.3: x on the strip around 2, y = 0.3.

@@ -42,14 +42,19 @@ class Islands(om.ExplicitComponent):
         J['h', 'y'] = 1.0
 
 
-def build(driver, path, x0=3.6):
+def build(driver, path, x0=3.6, expensive=None):
+    """The islands problem; with ``expensive``, that component's t <= 0.3 as well."""
     p = om.Problem(reports=False)
     p.model.add_subsystem('c', Islands(), promotes=['*'])
+    if expensive is not None:
+        p.model.add_subsystem('e', expensive, promotes=['*'])
     p.model.add_design_var('x', lower=0.0, upper=4.0)
     p.model.add_design_var('y', lower=-1.0, upper=2.0)
     p.model.add_objective('f')
     p.model.add_constraint('g', lower=0.8)
     p.model.add_constraint('h', upper=10.0)
+    if expensive is not None:
+        p.model.add_constraint('t', upper=0.3)
     p.driver = driver
     p.driver.add_recorder(om.SqliteRecorder(str(path)))
     p.setup()
