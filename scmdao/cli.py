@@ -400,6 +400,29 @@ def _range(option):
     return parse
 
 
+def _front(args):
+    from scmdao.problem.case import load_case
+    from scmdao.problem.front import parse_tmax
+
+    values = parse_tmax(args.tmax)  # checked before the case and the model load
+    case = load_case(args.case)
+    if case.maneuver is None:
+        raise InputError(
+            f'{args.case}: case {case.name!r} has no maneuver constraint; allowed: a case with '
+            '[constraints] maneuver = {...}'
+        )
+    out = args.out or os.path.join('out', f'{case.name}_front')
+    from scmdao.core.errors import writable_dir
+
+    writable_dir('--out', out)
+    from scmdao.problem.front import run_front
+
+    rows = run_front(case, out, values, quiet=args.quiet, fallback=not args.no_fallback)
+    print((Path(out) / 'front.md').read_text())
+    print(f'wrote {out}/front.json, {out}/front.md, {out}/front.png and one directory per run')
+    return 0 if any(r['success'] for r in rows) else 1
+
+
 def main(argv=None):
     """
     Entry point of the ``scmdao`` command.
@@ -540,6 +563,23 @@ def main(argv=None):
         '--out', default=None, help='output directory (default: that of the recorder file)'
     )
     p.set_defaults(func=_plot)
+    p = sub.add_parser(
+        'front',
+        parents=[common],
+        help='range against T_max: the epsilon-constraint sweep, continued both ways',
+    )
+    p.add_argument('case', help='case file (TOML) with a maneuver constraint')
+    p.add_argument(
+        '--tmax', required=True, help='LO:HI:K, K limits from LO to HI seconds (e.g. 3:8:11)'
+    )
+    p.add_argument('--out', default=None, help='output directory (default out/<case>_front)')
+    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    p.add_argument(
+        '--no-fallback',
+        action='store_true',
+        help='do not run the GlobalSearch driver at a T_max no continuation run met',
+    )
+    p.set_defaults(func=_front)
     p = sub.add_parser(
         'n2', parents=[common], help='write the N2 diagrams of cases (default n2_diagrams/)'
     )

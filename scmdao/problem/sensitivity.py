@@ -165,6 +165,7 @@ def load_factor_sensitivity(prob, case, mult, step=1e-4):
             promotes=['*'],
         )
         sub.setup()
+        sub.final_setup()
         # the group's inputs (the design and the couplings) as the study's turn trim sees them
         for abs_name, meta in sub.model.list_inputs(prom_name=True, out_stream=None):
             here = registry.TURN_TRIM + abs_name[len('g') :]

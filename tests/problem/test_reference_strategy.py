@@ -8,6 +8,7 @@ same feasible design.
 
 import json
 import os
+import warnings
 from pathlib import Path
 
 os.environ.setdefault('OPENMDAO_REPORTS', '0')
@@ -49,7 +50,12 @@ def _feasible_with_the_maneuver(s):
 def test_c_active_from_the_a2_optimum_does_not_fall_back(tmp_path):
     # reduced form of the next test (13 s instead of 55): from the A2 optimum the driver keeps
     # the better design it converges to, feasible with the turn and the maneuver
-    s = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_a2', A2_OPTIMUM))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter('always')
+        s = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_a2', A2_OPTIMUM))
+    # the summary's sensitivities (dD*/dn evaluates the turn trim alone) warn of nothing
+    assert not [w for w in caught if 'final_setup' in str(w.message)]
+    assert s['sensitivities']['dD_dn_m'] is not None
     assert s['performance']['range_m'] > 1570.0
     assert s['sensitivities']['kkt_residual'] < 1e-9
 
