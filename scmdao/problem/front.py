@@ -184,7 +184,8 @@ def _best(values, runs):
                 }
             )
             continue
-        b = max(meets, key=lambda q: q['range_m'])
+        # the best range; among equal ones (to 1e-6 m) the run at this very limit
+        b = max(meets, key=lambda q: (round(q['range_m'], 6), q['max_time_s'] == tmax))
         own = b['max_time_s'] == tmax
         rows.append(
             {
@@ -262,14 +263,17 @@ def plot_front(rows, path, title=''):
             ax.plot([x0 - span, x0 + span], [y0 - s * span, y0 + s * span], '-', color='C3', lw=2)
         ax.plot([], [], '-', color='C3', lw=2, label='slope dD*/dT_max (KKT multiplier)')
     if bad:
-        y = min((r['range_m'] for r in ok), default=0.0)
+        # on the axis, not at a range: an infeasible limit has no optimum to draw
         ax.plot(
             [r['max_time_s'] for r in bad],
-            [y] * len(bad),
+            [0.04] * len(bad),
             'x',
             color='k',
-            ms=9,
-            label='no feasible design found',
+            ms=10,
+            mew=2,
+            transform=ax.get_xaxis_transform(),
+            clip_on=False,
+            label='no feasible design found (no optimum)',
         )
     ax.set_xlabel('maneuver time limit T_max (s)')
     ax.set_ylabel('optimal range D* (m)')
