@@ -171,10 +171,9 @@ class BlockDerivatives:
         ``(x, p) -> (g, jac_g_x)``, nlpsol's ``jac_g`` option.
     hess_lag : casadi.Function
         ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``, nlpsol's ``hess_lag`` option.
-    g : casadi.Function
-        ``(x, p) -> g``.
     g_graph : casadi.Function
-        The same on the uncompiled functions (CasADi can differentiate it).
+        ``(x, p) -> g`` on the uncompiled functions (CasADi can differentiate it; ``jac_g``
+        gives g from the compiled ones).
     """
 
     def __init__(self, blocks, n_x, n_p, objective_hessian, name, compile=True):
@@ -218,7 +217,6 @@ class BlockDerivatives:
         g = ca.vertcat(*g)
         jac_g = ca.MX(j_pattern, ca.mtimes(j_map, ca.vertcat(*jnz)))
         hess = ca.MX(h_pattern, ca.mtimes(h_map, ca.vertcat(*hnz)))
-        self.g = ca.Function('g', [x, p], [g], ['x', 'p'], ['g'])
         #: g on the uncompiled block functions: differentiable by CasADi (a compiled library
         #: has no derivatives), for what nlpsol derives from its oracle
         self.g_graph = ca.Function('g', [x, p], [ca.vertcat(*g_graph)], ['x', 'p'], ['g'])

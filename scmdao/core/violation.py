@@ -125,11 +125,7 @@ def metadata_violation(value, meta, relative=False):
     float
         See `constraint_violation`.
     """
-    ref = None
-    if relative:
-        ref = 1.0 if meta.get('ref') is None else np.asarray(meta['ref'], dtype=float)
-        if meta.get('ref0') is not None:
-            ref = ref - np.asarray(meta['ref0'], dtype=float)
+    ref = reference_scale(meta, np.asarray(value).size) if relative else None
     return constraint_violation(
         value, meta.get('lower'), meta.get('upper'), meta.get('equals'), ref=ref
     )
@@ -164,7 +160,22 @@ def worst_violation(values, metadata, names=None, relative=False):
     return worst, worst_name
 
 
-def _reference(meta, size):
+def reference_scale(meta, size):
+    """
+    The scale ``|ref - ref0|`` of a constraint's entries (``ref`` None: 1, ``ref0`` None: 0).
+
+    Parameters
+    ----------
+    meta : Mapping
+        The constraint's metadata (``ref``, ``ref0``), as ``add_constraint`` scales it.
+    size : int
+        Number of entries.
+
+    Returns
+    -------
+    ndarray
+        Shape (size,).
+    """
     ref = 1.0 if meta.get('ref') is None else np.asarray(meta['ref'], dtype=float)
     if meta.get('ref0') is not None:
         ref = ref - np.asarray(meta['ref0'], dtype=float)
@@ -201,7 +212,7 @@ class ViolationTable:
         self._lo = np.concatenate([bound_array(m.get('lower'), s) for m, s in zip(meta, sizes)])
         self._hi = np.concatenate([bound_array(m.get('upper'), s) for m, s in zip(meta, sizes)])
         self._eq = np.concatenate([bound_array(m.get('equals'), s) for m, s in zip(meta, sizes)])
-        self._ref = np.concatenate([_reference(m, s) for m, s in zip(meta, sizes)])
+        self._ref = np.concatenate([reference_scale(m, s) for m, s in zip(meta, sizes)])
         self._sizes = np.array(sizes)
         self._starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
 

@@ -318,13 +318,8 @@ class GlobalSearchDriver(StagedDriver):
         row = self.stage_summary.pop('local_cheap')
         self._local_run['cheap_success'] = ok
         self._local_run['cheap_error'] = row.get('error')
-        self._enter('local')
-        self._stage = 'local'  # the check counts as a point of this local run
-        self._record_here = self._color == 0
-        with self.case_prefix(f'{tag}_check'):
-            evaluated = self.recorded_evaluation()
-        self.iter_count += 1
-        if not evaluated:
+        self._enter('local')  # the check counts as a point of this local run
+        if not self._evaluate(self._normalized(), prefix=f'{tag}_check'):
             return False
         violation = self._violation()
         return ok and violation <= self.options['feasibility_tol']

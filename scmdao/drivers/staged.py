@@ -211,12 +211,15 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
             row['evaluations'] += 1
             row['failures'] += int(failure)
 
-    def _evaluate(self, x):
-        """Run the model at normalized design x, recorded under the stage; True if it ran."""
+    def _evaluate(self, x, prefix=None):
+        """Run the model at normalized design x, recorded under ``prefix`` (default: the stage).
+
+        True if it ran.
+        """
         if self._stage not in self.SPREAD_STAGES:
             self._record_here = self._color == 0
         self._set_normalized(x)
-        with self.case_prefix(self._stage):
+        with self.case_prefix(prefix or self._stage):
             ok = self.recorded_evaluation()
         self.iter_count += 1
         return ok

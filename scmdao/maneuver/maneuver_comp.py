@@ -170,17 +170,13 @@ class Maneuver(om.ExplicitComponent):
                 f'{self.msginfo}: connected (value, internal value) {bad} differ from the '
                 f"maneuver's own mass and cavity model of design {vals}"
             )
-        if self.result is not None and vals == self._solved_at:
-            # the same design as the last solve (OpenMDAO re-runs every component of the model,
-            # e.g. for finite differences on other variables): nothing to solve
-            self._write(self.result, outputs)
-            return
+        # a design solved a moment ago, the last one included (OpenMDAO re-runs every component
+        # of the model, e.g. for finite differences on other variables), is not solved again;
         # to 12 significant digits: finite differences come back to their base point with a
         # rounding error (x + h - h), between the perturbations of the design and those of the
         # trim unknowns; T* differs by that much relative, far inside the solver's tolerance
         key = tuple(sorted((k, float(f'{v:.11e}')) for k, v in vals.items()))
         if key in self._recent:
-            # a design solved a moment ago
             self.result, self._solved_at = self._recent[key], vals
             self._write(self.result, outputs)
             return

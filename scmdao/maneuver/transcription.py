@@ -340,7 +340,6 @@ class ManeuverNLP:
                 compile=self.derivatives == 'compiled',
             )
             self.derivatives = 'compiled' if der.compiled else 'mapped'
-            self._block_derivatives = der
             # IPOPT sees g from the blocks and their assembled derivatives; the envelope
             # derivatives are grad_p of the Lagrangian at the solution (`_grad_p_lagrangian`),
             # what calc_lam_p computes from the whole graph

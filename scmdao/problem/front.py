@@ -23,6 +23,7 @@ import json
 from pathlib import Path
 
 from scmdao.core.errors import InputError, writable_dir
+from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
 
 #: The two continuation directions, in the order they run.
 DIRECTIONS = ('tightening', 'loosening')
@@ -143,12 +144,9 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
         for r in rows:
             if r['success']:
                 continue
-            driver = dict(case.driver)
-            driver.update({'name': 'GlobalSearch'})
-            from scmdao.drivers.restart_options import GLOBAL_OPTIONS
-
-            for k, (_, default, _) in GLOBAL_OPTIONS.items():
-                driver.setdefault(k, default)
+            # GlobalSearch's defaults where the case's driver table does not set the key
+            driver = {**case_options({}, options=GLOBAL_OPTIONS), **case.driver}
+            driver['name'] = 'GlobalSearch'
             sub = out / 'global' / f'tmax_{r["max_time_s"]:g}'
             s = run(_point(case, r['max_time_s'], case.design, driver), sub, quiet)
             runs.append(_row(r['max_time_s'], 'global', s, sub))

@@ -23,19 +23,10 @@ import numpy as np
 import openmdao.api as om
 
 from scmdao.config import registry
-from scmdao.core.violation import bound_array
+from scmdao.core.violation import bound_array, reference_scale
 
 #: An inequality or bound counts as active within this fraction of its scale.
 ACTIVE_TOL = 1e-6
-
-
-def _scale(meta, size):
-    ref = meta.get('ref')
-    ref0 = meta.get('ref0')
-    r = np.ones(size) if ref is None else np.broadcast_to(np.asarray(ref, float).ravel(), (size,))
-    if ref0 is not None:
-        r = r - np.broadcast_to(np.asarray(ref0, float).ravel(), (size,))
-    return np.maximum(np.abs(r), 1e-12)
 
 
 def _constraint_value(prob, meta):
@@ -86,7 +77,7 @@ def multipliers(prob, active_tol=ACTIVE_TOL):
         size = value.size
         out[name] = np.zeros(size)
         lo, hi, eq = (bound_array(meta.get(k), size) for k in ('lower', 'upper', 'equals'))
-        scale = _scale(meta, size) * active_tol
+        scale = np.maximum(reference_scale(meta, size), 1e-12) * active_tol
         for k in range(size):
             if (
                 np.isfinite(eq[k])

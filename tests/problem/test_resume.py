@@ -53,21 +53,7 @@ def test_kill_then_resume_gives_the_same_optimum(tmp_path, a1_study):
     killed = om.CaseReader(str(out / 'cases.sql')).list_cases('driver', out_stream=None)
     assert len(killed) == 15
 
-    assert (
-        main(
-            [
-                'run',
-                'cases/a1_reduced.toml',
-                '--out',
-                str(out),
-                '--quiet',
-                '--n2-dir',
-                str(tmp_path / 'n2'),
-                '--resume',
-            ]
-        )
-        == 0
-    )
+    assert main([*cmd[3:], '--resume']) == 0
     resumed = json.loads((out / 'summary.json').read_text())
     assert resumed['success']
     assert resumed['resumed_from']['file'] == 'cases.part1.sql'
