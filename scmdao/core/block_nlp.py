@@ -19,13 +19,14 @@ depend on the number of copies, so one library serves every grid. The alternativ
 of the whole NLP differentiated as a whole, repeats the same derivative code in every copy.
 """
 
+import inspect
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
-from scmdao.core.compile import compiled
+from scmdao.core.compile import compiled_from
 
 
 @dataclass
@@ -89,60 +90,104 @@ def local_derivatives(function):
     )
 
 
-def _rows_of(block, n_v):
-    """For each local variable of each copy: the x indices and coefficients of its row of A."""
+def _segments(block, rows):
+    """The CSR segments of rows of a block's A: (start, length) in its indices and data."""
     a = sp.csr_matrix(block.arguments)
     a.sort_indices()
-    return [
-        (a.indices[a.indptr[i] : a.indptr[i + 1]], a.data[a.indptr[i] : a.indptr[i + 1]])
-        for i in range(block.copies * n_v)
-    ]
+    start = a.indptr[rows]
+    return a, start, a.indptr[rows + 1] - start
+
+
+def _expand(lengths):
+    """For pairs with ``lengths`` entries each: the pair of each entry and its place in it."""
+    owner = np.repeat(np.arange(lengths.size), lengths)
+    return owner, np.arange(owner.size) - np.repeat(np.cumsum(lengths) - lengths, lengths)
 
 
 def _triplets_jacobian(block, sparsity, n_v, offset):
     """(row, col, local index, coefficient) of every contribution of a block to the Jacobian."""
-    rows = _rows_of(block, n_v)
-    r_loc, c_loc = sparsity.get_triplet()
+    r_loc, c_loc = (np.asarray(v, dtype=int) for v in sparsity.get_triplet())
     n_f, nnz = block.function.size1_out(0), sparsity.nnz()
-    out = []
-    for j in range(block.copies):
-        base_row, base_local = block.rows.start + j * n_f, offset + j * nnz
-        for e, (r, c) in enumerate(zip(r_loc, c_loc)):
-            cols, coefs = rows[j * n_v + c]
-            out += [(base_row + r, col, base_local + e, k) for col, k in zip(cols, coefs)]
-    return out
+    copy, e = np.repeat(np.arange(block.copies), nnz), np.tile(np.arange(nnz), block.copies)
+    a, start, length = _segments(block, copy * n_v + c_loc[e])
+    k, within = _expand(length)
+    pos = start[k] + within
+    return (
+        block.rows.start + copy[k] * n_f + r_loc[e[k]],
+        a.indices[pos],
+        offset + copy[k] * nnz + e[k],
+        a.data[pos],
+    )
 
 
 def _triplets_hessian(block, sparsity, n_v, offset):
     """(row, col, local index, coefficient) of every upper-triangle Hessian contribution."""
-    rows = _rows_of(block, n_v)
-    r_loc, c_loc = sparsity.get_triplet()
+    r_loc, c_loc = (np.asarray(v, dtype=int) for v in sparsity.get_triplet())
     nnz = sparsity.nnz()
-    out = []
-    for j in range(block.copies):
-        base = offset + j * nnz
-        for e, (r, c) in enumerate(zip(r_loc, c_loc)):
-            (c_a, k_a), (c_b, k_b) = rows[j * n_v + r], rows[j * n_v + c]
-            out += [
-                (c1, c2, base + e, k1 * k2)
-                for c1, k1 in zip(c_a, k_a)
-                for c2, k2 in zip(c_b, k_b)
-                if c1 <= c2
-            ]
-    return out
+    copy, e = np.repeat(np.arange(block.copies), nnz), np.tile(np.arange(nnz), block.copies)
+    a, start_a, len_a = _segments(block, copy * n_v + r_loc[e])
+    _, start_b, len_b = _segments(block, copy * n_v + c_loc[e])
+    # every pair of an entry of A's row r and one of its row c, for each local nonzero (r, c)
+    k, within = _expand(len_a * len_b)
+    pos_a, pos_b = start_a[k] + within // len_b[k], start_b[k] + within % len_b[k]
+    c1, c2 = a.indices[pos_a], a.indices[pos_b]
+    upper = c1 <= c2
+    return (
+        c1[upper],
+        c2[upper],
+        (offset + copy[k] * nnz + e[k])[upper],
+        (a.data[pos_a] * a.data[pos_b])[upper],
+    )
 
 
 def _assembly(triplets, shape, n_local):
     """The global sparsity (CasADi's column order) and the matrix from local to global nonzeros."""
-    t = np.array(triplets, dtype=float).reshape(-1, 4)
-    row, col = t[:, 0].astype(int), t[:, 1].astype(int)
-    key = col * shape[0] + row
+    row, col, local, coef = (np.concatenate(part) for part in zip(*triplets))
+    key = col.astype(np.int64) * shape[0] + row
     unique, where = np.unique(key, return_inverse=True)  # sorted by column, then row
     pattern = ca.Sparsity.triplet(
         shape[0], shape[1], (unique % shape[0]).tolist(), (unique // shape[0]).tolist()
     )
-    m = sp.csc_matrix((t[:, 3], (where, t[:, 2].astype(int))), shape=(unique.size, n_local))
-    return pattern, ca.DM(m)
+    m = sp.csc_matrix((coef, (where, local)), shape=(unique.size, n_local))
+    return pattern, _dm(m)
+
+
+def _compiled_locals(blocks, name):
+    """The blocks' functions and local derivatives compiled, and their sparsities, or None.
+
+    The library is keyed by the block functions and the code of `local_derivatives`: on a
+    cache hit nothing is differentiated (the sparsities are kept beside the library).
+    """
+
+    def build():
+        functions, sparsity = [], {}
+        for b in blocks:
+            jac, hess, jsp, hsp = local_derivatives(b.function)
+            functions += [b.function, jac, hess]
+            sparsity[b.function.name()] = [_pattern(jsp), _pattern(hsp)]
+        return functions, sparsity
+
+    return compiled_from(
+        [b.function for b in blocks], name, build, tag=inspect.getsource(local_derivatives)
+    )
+
+
+def _pattern(sparsity):
+    """A sparsity as JSON-able (rows, columns, column pointers, row indices)."""
+    return [sparsity.size1(), sparsity.size2(), sparsity.colind(), sparsity.row()]
+
+
+def _sparsity(pattern):
+    n_rows, n_cols, colind, row = pattern
+    return ca.Sparsity(n_rows, n_cols, colind, row)
+
+
+def _dm(matrix):
+    """A scipy sparse matrix as a CasADi DM (from its CSC arrays, without a Python loop)."""
+    m = sp.csc_matrix(matrix)
+    m.sort_indices()
+    pattern = ca.Sparsity(m.shape[0], m.shape[1], m.indptr.tolist(), m.indices.tolist())
+    return ca.DM(pattern, m.data)
 
 
 class BlockDerivatives:
@@ -178,26 +223,34 @@ class BlockDerivatives:
 
     def __init__(self, blocks, n_x, n_p, objective_hessian, name, compile=True):
         n_g = sum(b.rows.stop - b.rows.start for b in blocks)
-        local = []
-        for b in blocks:
-            jac, hess, jsp, hsp = local_derivatives(b.function)
-            local.append((b, jac, hess, jsp, hsp))
-        functions = [f for b, jac, hess, _, _ in local for f in (b.function, jac, hess)]
-        table = compiled(functions, name) if compile else None
-        self.compiled = table is not None
+        found = _compiled_locals(blocks, name) if compile else None
+        self.compiled = found is not None
+        if found is None:
+            local = [(b, *local_derivatives(b.function)) for b in blocks]
+        else:
+            table, sparsity = found
+            local = [
+                (
+                    b,
+                    table[f'{b.function.name()}_jac'],
+                    table[f'{b.function.name()}_hess'],
+                    *(_sparsity(s) for s in sparsity[b.function.name()]),
+                )
+                for b in blocks
+            ]
 
         def fn(f):
-            return table[f.name()] if table is not None else f
+            return table[f.name()] if found is not None else f
 
         j_trip, h_trip, j_off, h_off = [], [], 0, 0
         for b, _, _, jsp, hsp in local:
             n_v = b.function.size1_in(0)
-            j_trip += _triplets_jacobian(b, jsp, n_v, j_off)
-            h_trip += _triplets_hessian(b, hsp, n_v, h_off)
+            j_trip.append(_triplets_jacobian(b, jsp, n_v, j_off))
+            h_trip.append(_triplets_hessian(b, hsp, n_v, h_off))
             j_off += jsp.nnz() * b.copies
             h_off += hsp.nnz() * b.copies
         hf = sp.triu(sp.coo_matrix(objective_hessian)).tocoo()
-        h_trip += [(r, c, h_off + k, 1.0) for k, (r, c) in enumerate(zip(hf.row, hf.col))]
+        h_trip.append((hf.row, hf.col, h_off + np.arange(hf.nnz), np.ones(hf.nnz)))
         j_pattern, j_map = _assembly(j_trip, (n_g, n_x), j_off)
         h_pattern, h_map = _assembly(h_trip, (n_x, n_x), h_off + hf.nnz)
 
@@ -206,7 +259,7 @@ class BlockDerivatives:
         g, g_graph, jnz, hnz = [], [], [], []
         for b, jac, hess, _, _ in local:
             n_v, n_f, k = b.function.size1_in(0), b.function.size1_out(0), b.copies
-            v = ca.reshape(ca.mtimes(ca.DM(sp.csc_matrix(b.arguments)), x), n_v, k)
+            v = ca.reshape(ca.mtimes(_dm(b.arguments), x), n_v, k)
             d = ca.DM(b.data)
             lam = ca.reshape(lam_g[b.rows], n_f, k)
             g.append(ca.vec(fn(b.function).map(k)(v, p, d)))

@@ -14,6 +14,7 @@ Without a working C compiler `compiled` returns None, and says so on one line of
 """
 
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -138,6 +139,44 @@ def compiled(functions, name, flags=DEFAULT_FLAGS, directory=None):
         sparsity), or None if no compiler was found or the compilation failed (said once on
         ``stderr``).
     """
+    # the key hashes the functions' serialized graphs (exact, and much cheaper to make than
+    # their C source, which is generated only when the library is not in the cache)
+    found = compiled_from(
+        functions, name, lambda: (functions, {}), flags=flags, directory=directory
+    )
+    return None if found is None else found[0]
+
+
+def compiled_from(key_functions, name, build, flags=DEFAULT_FLAGS, directory=None, tag=''):
+    """
+    A library keyed by some functions, whose contents are made only when it is not cached.
+
+    Parameters
+    ----------
+    key_functions : sequence of casadi.Function
+        The functions whose serialized graphs, with ``tag``, key the library. ``build`` must
+        make its functions from these alone (``tag`` names the code that does, so that a
+        change of that code changes the key).
+    name : str
+        Stem of the library's file name.
+    build : callable
+        ``build()`` -> ``(functions, metadata)``: the functions of the library and a
+        JSON-serializable dict kept beside it (``<library>.json``); called on a cache miss
+        only.
+    flags : sequence of str
+        Compiler flags.
+    directory : path-like or None
+        Cache directory (default `cache_dir`).
+    tag : str
+        Identifies how ``build`` derives its functions from ``key_functions``.
+
+    Returns
+    -------
+    tuple or None
+        ``(table, metadata)``: function name -> compiled ``casadi.Function``, and the
+        metadata; None if no compiler was found or the compilation failed (said once on
+        ``stderr``).
+    """
     cc = compiler()
     if cc is None:
         _say_once(
@@ -145,19 +184,30 @@ def compiled(functions, name, flags=DEFAULT_FLAGS, directory=None):
             'virtual machine, several times slower'
         )
         return None
-    # the key hashes the functions' serialized graphs (exact, and much cheaper to make than
-    # their C source, which is generated only when the library is not in the cache)
-    graphs = '\n'.join(f.name() + '\n' + f.serialize() for f in functions)
+    graphs = '\n'.join(f.name() + '\n' + f.serialize() for f in key_functions) + '\n' + tag
     folder = Path(directory) if directory is not None else cache_dir()
     lib = folder / f'{name}_{library_key(graphs, cc[1], flags)}.so'
-    if not lib.exists():
+    side = lib.with_suffix('.json')
+    if lib.exists() and side.exists():
+        meta = json.loads(side.read_text())
+    else:
+        functions, extra = build()
+        meta = {'functions': [f.name() for f in functions], 'metadata': extra}
         try:
             folder.mkdir(parents=True, exist_ok=True)
             _build(source(functions, name), name, cc[0], flags, lib)
+            _write_atomic(side, json.dumps(meta))
         except (OSError, subprocess.SubprocessError) as e:
             _say_once(f"compiling {name} failed ({e}): using CasADi's virtual machine")
             return None
-    return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
+    table = {n: ca.external(n, str(lib)) for n in meta['functions']}
+    return table, meta['metadata']
+
+
+def _write_atomic(path, text):
+    tmp = path.with_name(f'.{path.name}.{os.getpid()}')
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 def _build(text, name, cc, flags, lib):

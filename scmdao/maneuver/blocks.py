@@ -52,10 +52,15 @@ def _arguments(copies, n_x):
     return add, matrix
 
 
-def collocation_block(vehicle, p, layout, nodes, rows, scheme='midpoint'):
-    """The collocation rows: one copy per interval (see the module docstring)."""
+def collocation_block(vehicle, p, layout, nodes, rows, scheme='midpoint', interval=None):
+    """The collocation rows: one copy per interval (see the module docstring).
+
+    ``interval`` is `interval_function`'s result for the vehicle, p and scheme, if the caller
+    has it already.
+    """
     n = layout.intervals
-    interval = interval_function(vehicle, p, scheme)
+    if interval is None:
+        interval = interval_function(vehicle, p, scheme)
     v = ca.SX.sym('v', 2 * N_STATES + N_CONTROLS + 1)
     d = ca.SX.sym('d', 1)
     ya, yb = v[:N_STATES], v[N_STATES : 2 * N_STATES]

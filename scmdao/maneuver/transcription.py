@@ -318,18 +318,13 @@ class ManeuverNLP:
         rough = control_variation(d.controls)
         self._f_rough = ca.Function('roughness', [x], [rough])
         f_obj = x[layout.time] + control_smoothing * rough
-        lam = ca.SX.sym('lam_g', g.shape[0])
-        # grad_p of the Lagrangian: what -lam_p is (the envelope derivative), for benchmarks
-        self._grad_p_lagrangian = ca.Function(
-            'grad_p_lagrangian', [x, p, lam], [ca.gradient(f_obj + ca.dot(lam, g), p)]
-        )
         self.n_variables, self.n_constraints = int(x.shape[0]), int(g.shape[0])
         nlp = {'x': x, 'p': p, 'f': f_obj, 'g': g}
         cold, warm = solver_options(max_iter, max_wall_time, ipopt_options)
         t0 = time.perf_counter()
         self.derivatives = _derivatives(derivatives)
         if self.derivatives != 'expanded':
-            blocks = self._blocks(veh, p, speed, scheme)
+            blocks = self._blocks(veh, p, speed, scheme, interval)
             hf = ca.Function('objective_hessian', [x], [ca.hessian(f_obj, x)[0]])(0.0)
             der = BlockDerivatives(
                 blocks,
@@ -345,7 +340,14 @@ class ManeuverNLP:
             # what calc_lam_p computes from the whole graph
             xm, pm = ca.MX.sym('x', layout.size), ca.MX.sym('p', p.shape[0])
             f_mx = ca.Function('objective', [x], [f_obj])(xm)
-            nlp = {'x': xm, 'p': pm, 'f': f_mx, 'g': der.g_graph(xm, pm)}
+            g_mx = der.g_graph(xm, pm)
+            nlp = {'x': xm, 'p': pm, 'f': f_mx, 'g': g_mx}
+            # grad_p of the Lagrangian (the objective does not depend on p): -lam_p, the
+            # envelope derivative, by one reverse sweep through the mapped blocks
+            lam = ca.MX.sym('lam_g', g.shape[0])
+            self._grad_p_lagrangian = ca.Function(
+                'grad_p_lagrangian', [xm, pm, lam], [ca.jtimes(g_mx, pm, lam, True)]
+            )
             own = {'jac_g': der.jac_g, 'hess_lag': der.hess_lag, 'calc_lam_p': False}
             cold, warm = dict(cold, **own), dict(warm, **own)
         self._nlp, self._warm_options = nlp, warm
@@ -354,11 +356,13 @@ class ManeuverNLP:
         self.build_time = time.perf_counter() - t0
         self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])
 
-    def _blocks(self, veh, p, speed, scheme):
+    def _blocks(self, veh, p, speed, scheme, interval):
         """The constraint blocks of g, in row order (`blocks`)."""
         r = self.rows
         return [
-            collocation_block(veh, p, self.layout, self.nodes, r['collocation'], scheme),
+            collocation_block(
+                veh, p, self.layout, self.nodes, r['collocation'], scheme, interval=interval
+            ),
             path_block(
                 veh, p, speed, self.layout, self.path, self.limits, self.path_at_nodes, r['path']
             ),
