@@ -29,9 +29,11 @@ STAGE_ORDER = (
     'final',
 )
 
-#: A GlobalSearch local run's stage: ``local<j>``, ``_polish``, then ``_cheap`` or ``_check``.
-_LOCAL_RUN = re.compile(r'(?:^|_)local(\d+)(_polish)?(_cheap|_check)?$')
-#: The parts of a local run in the order they run (the full run last).
+#: A GlobalSearch local run's stage: ``local<j>``, ``_relaxed`` or ``_polish``, then ``_cheap``
+#: or ``_check``.
+_LOCAL_RUN = re.compile(r'(?:^|_)local(\d+)(_relaxed|_polish)?(_cheap|_check)?$')
+#: The passes of a local run, and the parts of a pass, in the order they run.
+_LOCAL_PASSES = (None, '_relaxed', '_polish')
 _LOCAL_PARTS = ('_cheap', '_check', '')
 
 #: OpenMDAO's reports that a run with ``--reports`` writes (those OpenMDAO produces by default).
@@ -196,11 +198,11 @@ def driver_cases(path):
             # a run_driver(case_prefix=...) prefix comes before the stage: 'pfx_search'
             name = case_stage(c.name)
             m = _LOCAL_RUN.search(name)
-            if m:  # GlobalSearch's run j: its cheap part, check, run; then the same polished
+            if m:  # GlobalSearch's run j: its cheap part, check, run; then relaxed, polished
                 stage, run = 'local', int(m.group(1))
-                part = (m.group(2) is not None, _LOCAL_PARTS.index(m.group(3) or ''))
+                part = (_LOCAL_PASSES.index(m.group(2)), _LOCAL_PARTS.index(m.group(3) or ''))
             else:
-                stage, run, part = name.rsplit('_', 1)[-1], 0, (False, 0)
+                stage, run, part = name.rsplit('_', 1)[-1], 0, (0, 0)
             order = STAGE_ORDER.index(stage) if stage in STAGE_ORDER else len(STAGE_ORDER)
             return order, run, part, case_iteration(c.name)
 

@@ -17,16 +17,20 @@ find a better island far from that path, and spends its expensive evaluations (n
    cheap violation), best objective first; the best ``n_screen`` are evaluated again with every
    constraint. Those feasible overall are the candidates; if none is, every screened sample is,
    least violation first;
-3. ``local``: the candidates are clustered greedily (best first; one within
+3. ``local``: with ``include_initial`` (the default) the first local run starts from the
+   design the driver started from (``local0``, ``sample`` None in its row). Then the candidates
+   are clustered greedily (best first; one within
    ``cluster_distance``, in the normalized max norm over the sampled variables, of a kept one is
    dropped), and a local optimization (the driver's own optimizer, the full bounds) runs from
-   each of the first ``n_starts``, recorded under ``local0``, ``local1``, .... With
+   each of the first ``n_starts``, recorded under ``local<j>``, j = 0, 1, .... With
    ``cheap_first`` (the default) and expensive constraints, each run is the reference strategy
    from that start: optimize without the expensive constraints (``local0_cheap``, stage hook
    ``'local_cheap'``), evaluate that optimum with every constraint (``local0_check``), and
    optimize with every constraint from it (``local0``) only if it violates one. With ``polish``
-   (the default) each run that ended well runs once more from its end (``local0_polish``),
-   after ``sample_hook`` has re-set the state there;
+   (the default) each run that ended well is improved from its end (`_polish`): a relaxed pass
+   optimizes without the expensive and the ``relaxed_constraints`` and checks that optimum
+   with every constraint after ``sample_hook`` has re-set the state there (``local0_relaxed_*``);
+   if it is not feasible, the run is made once more from its end (``local0_polish``);
 4. ``final``: the best feasible design evaluated in the screen and local stages is set,
    evaluated and recorded (if there is none, the least-violating, and the run fails).
 
@@ -41,6 +45,7 @@ once would need case numbers that do not depend on how long the other runs are).
 """
 
 import math
+import time
 
 import numpy as np
 from scipy.stats import qmc
@@ -63,7 +68,8 @@ class GlobalSearchDriver(StagedDriver):
     stage_summary : dict
         Stage name -> dict with ``evaluations``, ``failures``, ``feasible`` (how many),
         ``objective`` (the best feasible one), ``max_violation`` (the worst over the stage's
-        evaluated points) and, for ``local``, ``runs`` (one row per start), after a run.
+        evaluated points), for ``sample`` and ``screen`` (the stages spread over model copies)
+        ``wall_s``, and for ``local`` ``runs`` (one row per start), after a run.
     candidates : list of dict
         The screened samples kept as candidates (``sample``, ``objective``, ``violation``,
         ``x``), best first, and whether each started a local run (``start``).
@@ -100,6 +106,15 @@ class GlobalSearchDriver(StagedDriver):
                 lower={'count': 1, 'nonnegative': 0.0}.get(kind),
                 desc=GLOBAL_DESCRIPTIONS[name],
             )
+        self.options.declare(
+            'relaxed_constraints',
+            types=list,
+            default=[],
+            desc='names of constraints that the relaxed pass of polish leaves out besides the '
+            "expensive ones (in scmdao, the turn trim's, as RandomRestart's first stage): from "
+            'the end of a run, optimize without them, then check that optimum with every '
+            'constraint after sample_hook has re-set the state there',
+        )
         self.options.declare(
             'expensive_constraints',
             types=list,
@@ -203,6 +218,11 @@ class GlobalSearchDriver(StagedDriver):
         if not mask.any():
             raise RuntimeError(f'{self.msginfo}: no design variable to sample')
         x0 = self._normalized()
+        # the start design as given (not through the normalization, whose round-off would
+        # change the path of a long local run from it)
+        start = {
+            n: np.array(v) for n, v in self.get_design_var_values(driver_scaling=False).items()
+        }
 
         # 1. sample: the design box, judged on the cheap constraints
         self._enter('sample')
@@ -212,6 +232,7 @@ class GlobalSearchDriver(StagedDriver):
             x = x0.copy()
             x[mask] = p
             points.append(x)
+        t0 = time.perf_counter()
         samples, _ = self._spread(
             points,
             hook,
@@ -219,6 +240,7 @@ class GlobalSearchDriver(StagedDriver):
             self.iter_count,
         )
         self._row('sample', samples)
+        self.stage_summary['sample']['wall_s'] = time.perf_counter() - t0
 
         # 2. screen: the best cheap-feasible samples, evaluated with every constraint
         self._enter('screen')
@@ -228,8 +250,10 @@ class GlobalSearchDriver(StagedDriver):
         if not pool:
             pool = sorted(ran, key=lambda r: (_key(r[2][0]), r[0]))[:n_screen]
         pool = sorted(pool, key=lambda r: (_key(r[2][1]), r[0]))[:n_screen]
+        t0 = time.perf_counter()
         screened, _ = self._spread([r[3] for r in pool], hook, self._judge_all, self.iter_count)
         self._row('screen', screened)
+        self.stage_summary['screen']['wall_s'] = time.perf_counter() - t0
         found = []
         for (k, _, _, _), (_, ok, judged, x) in zip(pool, screened, strict=True):
             if ok:
@@ -244,6 +268,10 @@ class GlobalSearchDriver(StagedDriver):
 
         # 3. local: one optimization from the best candidate of each distinct basin
         starts = self._distinct(cands, mask)[: self.options['n_starts']]
+        if self.options['include_initial']:
+            # the design the driver started from first, as MATLAB's GlobalSearch runs its local
+            # solver from x0 first: the driver is then never worse than a local run from there
+            starts.insert(0, {'sample': None, 'violation': None, 'objective': None, 'x': x0})
         runs = []
         for j, c in enumerate(starts):
             c['start'] = j
@@ -254,13 +282,20 @@ class GlobalSearchDriver(StagedDriver):
                 'objective': None,
             }
             # every start from a cold state (the hook resets what the last run left warm)
-            ok = self._one_run(f'local{j}', c['x'], hook, expensive, cheap)
+            # the run from the driver's start is the reference strategy's: without the
+            # relaxed constraints either in its first part
+            initial = c['sample'] is None
+            ok = self._one_run(
+                f'local{j}',
+                c['x'],
+                hook,
+                expensive,
+                cheap,
+                relaxed=initial,
+                exact=start if initial else None,
+            )
             if ok and self.options['polish']:
-                # again from where it ended, with the state the hook sets there (scmdao: the
-                # standalone trims, which may lie on a better branch than the run's own)
-                self._local_run['polished'] = self._one_run(
-                    f'local{j}_polish', self._normalized(), hook, expensive, cheap
-                )
+                self._polish(f'local{j}', hook, expensive, cheap)
             self._local_run['success'] = ok
             self._local_run.setdefault('error', None)
             runs.append(self._local_run)
@@ -293,36 +328,83 @@ class GlobalSearchDriver(StagedDriver):
         self._stage = None
         return not final['feasible']
 
-    def _one_run(self, tag, x, hook, expensive, cheap):
-        """One local run from normalized x, its cases under ``tag``; True if it ended well."""
+    def _one_run(self, tag, x, hook, expensive, cheap, relaxed=False, exact=None):
+        """
+        One local run from normalized x, its cases under ``tag``; True if it ended well.
+
+        With ``relaxed`` its cheap part leaves the relaxed constraints out as well (the run is
+        then the reference strategy's first two stages, and more if its check fails). ``exact``
+        (design variable name -> value) sets the start instead of x.
+        """
         self._stage = 'local'
-        self._prepare(x, hook)
-        self._set_normalized(x)
-        if expensive and self.options['cheap_first'] and self._cheap_optimum(tag, cheap):
-            return True  # its optimum without the expensive constraints meets them all
+        if exact is None:
+            self._set_normalized(self._prepare(x, hook))
+        else:
+            for name, value in exact.items():
+                self.set_design_var_value(name, value)
+            if hook is not None:
+                hook(self.problem)
+        left_out = set(expensive)
+        if relaxed:
+            left_out |= set(self.options['relaxed_constraints'])
+            cheap = [n for n in self._all_cons if n not in left_out]
+        if left_out and self.options['cheap_first']:
+            if self._cheap_optimum(tag, cheap, hook):
+                return True  # its optimum without the left-out constraints meets them all
         ok = self._local('local', list(self._all_cons), prefix=tag)
         self._local_run['error'] = self.stage_summary['local'].pop('error')
         self.stage_summary['local'].pop('success')
         return ok
 
-    def _cheap_optimum(self, tag, cheap):
+    def _polish(self, tag, hook, expensive, cheap):
         """
-        A local run (cases under ``tag``) without the expensive constraints, then its check.
+        Improve a run that ended well: a relaxed pass, then the run again, from its end.
+
+        The relaxed pass (cases ``<tag>_relaxed_cheap``, ``<tag>_relaxed_check``; only with
+        expensive or relaxed constraints) is RandomRestart's first two stages from the run's end:
+        optimize without the expensive and the relaxed constraints (stage hook ``'local_cheap'``),
+        re-set the state there with the sample hook and evaluate every constraint. If that point
+        is feasible the polish is done (the best feasible point seen is kept, whichever it is).
+        Otherwise the run is made again from its end (``<tag>_polish``), with the state the hook
+        sets there (scmdao: the standalone trims, which may lie on a better branch than the run's
+        own).
+        """
+        row = self._local_run
+        x_end = self._normalized()
+        left_out = set(expensive) | set(self.options['relaxed_constraints'])
+        if left_out:
+            self._stage = 'local'
+            self._set_normalized(self._prepare(x_end, hook))
+            kept = [n for n in self._all_cons if n not in left_out]
+            row['relaxed'] = self._cheap_optimum(f'{tag}_relaxed', kept, hook, key='relaxed')
+            if row['relaxed']:
+                return
+        row['polished'] = self._one_run(f'{tag}_polish', x_end, hook, expensive, cheap)
+
+    def _cheap_optimum(self, tag, kept, hook, key='cheap'):
+        """
+        A local run (cases ``<tag>_cheap``) with the constraints ``kept``, then its check.
 
         The stage hook gets ``'local_cheap'`` (where a problem switches its expensive analyses
-        off), then ``'local'`` for the check of the optimum with every constraint, which is
-        recorded and considered like any point of a local run. True if that optimum is feasible
-        (the run is done); otherwise the design is left at it, for the run with every constraint.
+        off), then ``'local'`` for the check (``<tag>_check``): the optimum, with the state the
+        sample hook sets there (as RandomRestart's check), evaluated with every constraint,
+        recorded and considered like any point of a local run. True if that point is feasible
+        and the run was not stopped by a failed analysis (the run is done, as RandomRestart is
+        after a feasible check, whether or not the optimizer reported convergence); otherwise the
+        design is left at it, for the run with every constraint. The run's row gets
+        ``<key>_success`` and ``<key>_error``.
         """
-        ok = self._local('local_cheap', cheap, prefix=f'{tag}_cheap')
+        ok = self._local('local_cheap', kept, prefix=f'{tag}_cheap')
         row = self.stage_summary.pop('local_cheap')
-        self._local_run['cheap_success'] = ok
-        self._local_run['cheap_error'] = row.get('error')
+        self._local_run[f'{key}_success'] = ok
+        self._local_run[f'{key}_error'] = row.get('error')
         self._enter('local')  # the check counts as a point of this local run
-        if not self._evaluate(self._normalized(), prefix=f'{tag}_check'):
+        if not self._evaluate(self._prepare(self._normalized(), hook), prefix=f'{tag}_check'):
             return False
-        violation = self._violation()
-        return ok and violation <= self.options['feasibility_tol']
+        # as RandomRestart's check: a feasible optimum ends the run even if the optimizer
+        # stopped on its iteration limit; one stopped by a failed analysis did not reach it
+        stopped = row.get('error') is not None
+        return not stopped and self._violation() <= self.options['feasibility_tol']
 
     def _distinct(self, cands, mask):
         """The candidates, best first, without those within cluster_distance of a better one."""

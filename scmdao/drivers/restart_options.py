@@ -60,6 +60,7 @@ GLOBAL_OPTIONS = {
     ),
     'cheap_first': ('bool', True, 'true or false'),
     'polish': ('bool', True, 'true or false'),
+    'include_initial': ('bool', True, 'true or false'),
 }
 
 #: The ``desc`` of each GlobalSearch option.
@@ -76,9 +77,13 @@ GLOBAL_DESCRIPTIONS = {
     'cheap_first': 'each local run first optimizes without the expensive constraints, checks '
     'that optimum with every constraint, and optimizes with every constraint from it only if it '
     'violates one (the reference strategy from each start)',
-    'polish': 'run each local optimization that ended well once more from its end, after the '
-    'sample hook has re-set the state there (scmdao: the standalone trims of that design, which '
-    "may be on a better branch than the run's own)",
+    'polish': 'improve each local optimization that ended well from its end: optimize without '
+    'the expensive and relaxed constraints and check that optimum with every constraint after '
+    'the sample hook has re-set the state there (scmdao: the standalone trims of that design, '
+    "which may be on a better branch than the run's own); if it is infeasible, run once more "
+    'from the end with every constraint',
+    'include_initial': 'make the first local run from the design the driver starts from, before '
+    'the runs from the candidates (the driver is then never worse than one local run from there)',
 }
 
 

@@ -240,10 +240,11 @@ def build_problem(
         elif drv['name'] == 'GlobalSearch':
             # the maneuver time is the expensive constraint: sampled designs are judged without
             # it (the stage hook switches the maneuver off), each local run optimizes without it
-            # first, and the best screened are evaluated with it. (Leaving the turn out as well,
-            # as RandomRestart's first stage does, was tried on C-active: every cheap optimum then
-            # violated the turn, and the runs with every constraint failed; docs/drivers.md.)
+            # first, and the best screened are evaluated with it. The turn is left out only in
+            # the relaxed pass of polish, from the end of a run (leaving it out of the first
+            # runs too made every cheap optimum violate it on C-active; docs/drivers.md).
             expensive = [registry.MANEUVER_TIME.name] if case.maneuver is not None else []
+            relaxed = [n for n in operational_constraints(case) if n not in expensive]
             prob.driver = GlobalSearchDriver(
                 optimizer='SLSQP',
                 maxiter=drv['maxiter'],
@@ -251,6 +252,7 @@ def build_problem(
                 disp=False,
                 **{k: drv[k] for k in GLOBAL_OPTIONS},
                 expensive_constraints=expensive,
+                relaxed_constraints=relaxed,
                 search_variables=list(case.bounds),
                 sample_hook=_retrim_hook(case, conditions, limits),
                 stage_hook=_stage_hook,

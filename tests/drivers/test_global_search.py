@@ -48,14 +48,47 @@ def test_plain_slsqp_ends_on_the_worse_island_global_search_finds_the_better(tmp
     names = [c.name for c in cases]
     assert len(names) == len(set(names))  # no case overwrites another
     stages = {n.split('_rank')[0] for n in names}
-    # each local run, then its polish from where it ended (no expensive constraints here)
-    local = {f'local{j}{tag}' for j in range(3) for tag in ('', '_polish')}
+    # the run from the start, then one from each of 3 candidates; each polished from where it
+    # ended (no expensive or relaxed constraints here: the run again)
+    local = {f'local{j}{tag}' for j in range(4) for tag in ('', '_polish')}
     assert stages == {'sample', 'screen', 'final'} | local
-    assert all(r['polished'] for r in d.stage_summary['local']['runs'])
+    runs = d.stage_summary['local']['runs']
+    assert all(r['polished'] for r in runs)
+    # the run from the start (no sample) ends where plain SLSQP does, on the worse island
+    assert runs[0]['sample'] is None
+    assert runs[0]['objective'] == pytest.approx((3.0 - (BEST_X - 2.0) - 2.2) ** 2, abs=1e-6)
     # the Islands model fails for x > 3.95 and 2.27 < x < 2.33: failed samples are recorded
     failed = [c for c in cases if not c.success]
     assert len(failed) == d.stage_summary['sample']['failures'] > 0
     assert all('failure zone' in c.msg for c in failed)
+
+
+def test_relaxed_constraints_are_left_out_of_the_initial_run_and_of_the_relaxed_pass(tmp_path):
+    # the reference strategy from 2.95 with g relaxed: its optimum without g, (2.2, 1), violates
+    # g, and SLSQP with g from there reaches the better island, where SLSQP from 2.95 does not
+    d = gs(n_samples=8, n_starts=1, relaxed_constraints=['g'])
+    p = build(d, tmp_path / 'gs.sql', x0=2.95)
+    assert p.run_driver().success
+    assert p.get_val('x')[0] == pytest.approx(BEST_X, abs=1e-6)
+    first = d.stage_summary['local']['runs'][0]
+    assert first['sample'] is None and first['cheap_success'] is True
+    assert first['objective'] == pytest.approx((BEST_X - 2.2) ** 2, abs=1e-8)
+    # each run that ended well had its relaxed pass, infeasible here (g is violated without g),
+    # so the run was made again from its end
+    for run in d.stage_summary['local']['runs']:
+        assert run['relaxed'] is False and 'polished' in run
+    p.cleanup()
+    cases = cases_of(tmp_path / 'gs.sql')
+    stages = {c.name.split('_rank')[0] for c in cases}
+    assert {
+        'local0_cheap',
+        'local0_check',
+        'local0_relaxed_cheap',
+        'local0_relaxed_check',
+    } <= stages
+    checks = [c for c in cases if c.name.startswith('local0_check')]
+    assert len(checks) == 1
+    assert checks[0].get_val('g')[0] == pytest.approx(np.cos(2 * np.pi * 2.2), abs=1e-5)
 
 
 class Expensive(om.ExplicitComponent):
@@ -193,7 +226,8 @@ def test_cluster_distance_keeps_one_start_per_basin(tmp_path):
     for a in range(len(xs)):
         for b in range(a):
             assert np.max(np.abs(xs[a] - xs[b])) >= 0.5
-    assert len(d.stage_summary['local']['runs']) == len(starts) < 8
+    # one run from the driver's start, then one from each distinct candidate
+    assert len(d.stage_summary['local']['runs']) == 1 + len(starts) < 1 + 8
 
 
 @pytest.mark.parametrize(
@@ -283,6 +317,7 @@ def test_every_case_file_option_reaches_the_driver():
         'cluster_distance': 0.25,
         'cheap_first': False,
         'polish': False,
+        'include_initial': False,
     }
     assert set(table) == set(GLOBAL_OPTIONS)  # every option of the table is set here
     case = case_from_dict({**BASE, 'driver': {'name': 'GlobalSearch', **table}})
