@@ -175,3 +175,22 @@ def test_two_rank_n2_of_a_model_on_both_ranks(tmp_path):
     p = mpirun(['n2', '--map', 'cases/b_active.toml', '--out', str(tmp_path)], timeout=300)
     assert (tmp_path / 'b_active_map.html').stat().st_size > 100_000
     assert 'wrote' in p.stdout
+
+
+def test_two_rank_study_with_a_turn_writes_its_summary(tmp_path):
+    """`scmdao run` of a study with a turn on 2 ranks ends: the post-optimal sensitivities (a
+    sub-problem per load factor, set up on rank 0 alone) do not wait for the other rank."""
+    case = tmp_path / 'turn_rr.toml'
+    case.write_text(
+        'name = "turn_rr"\n'
+        '[design]\ncavitator_diameter = 0.08\nspeed = 78.0\n'
+        '[design_variables.cavitator_diameter]\nlower = 0.02\nupper = 0.10\n'
+        '[design_variables.speed]\nlower = 76.0\nupper = 200.0\n'
+        '[constraints]\nconfigurational = true\nturn = { load_factor = 2.0 }\n'
+        '[driver]\nname = "RandomRestart"\nmax_samples = 4\nmaxiter = 200\ntol = 1e-10\n'
+    )
+    out = tmp_path / 'out'
+    mpirun(['run', str(case), '--out', str(out), '--quiet', '--n2-dir', str(tmp_path)], timeout=600)
+    s = json.loads((out / 'summary.json').read_text())
+    assert s['success'] and s['mpi']['ranks'] == 2
+    assert s['sensitivities']['dD_dn_m'] is not None

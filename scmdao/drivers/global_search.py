@@ -39,9 +39,11 @@ counts as an infeasible point; in a local run it ends that run, and the driver g
 next start. Under MPI with ``run_parallel`` the samples of the sample and screen stages are
 spread over the model copies as RandomRestart spreads its search (`StagedDriver._spread`: every
 sample has its own case number, results are gathered on every rank), so that a run on K ranks
-records the cases of a serial run. The local runs are not spread: every model copy makes every
-local run, one after the other, and the first copy records them (a local run from each copy at
-once would need case numbers that do not depend on how long the other runs are).
+records the cases of a serial run. The local runs are not spread: the first model copy makes
+them, one after the other, and records them, while the other copies wait for its results (their
+models hold the state of other samples, from which the same run could take another path; a local
+run from each copy at once would need case numbers that do not depend on how long the other runs
+are). Every copy then evaluates the final design.
 """
 
 import math
@@ -272,33 +274,24 @@ class GlobalSearchDriver(StagedDriver):
             # the design the driver started from first, as MATLAB's GlobalSearch runs its local
             # solver from x0 first: the driver is then never worse than a local run from there
             starts.insert(0, {'sample': None, 'violation': None, 'objective': None, 'x': x0})
-        runs = []
-        for j, c in enumerate(starts):
-            c['start'] = j
-            self._local_run = {
-                'start': j,
-                'sample': c['sample'],
-                'evaluations': 0,
-                'objective': None,
-            }
-            # every start from a cold state (the hook resets what the last run left warm)
-            # the run from the driver's start is the reference strategy's: without the
-            # relaxed constraints either in its first part
-            initial = c['sample'] is None
-            ok = self._one_run(
-                f'local{j}',
-                c['x'],
-                hook,
-                expensive,
-                cheap,
-                relaxed=initial,
-                exact=start if initial else None,
+        if self._color == 0:
+            runs = self._local_stage(starts, hook, expensive, cheap, start)
+            shared = (runs, self._best, self._least, self.stage_summary.get('local'))
+        if self._num_colors > 1:
+            # only the first model copy makes the local runs: the others' models hold the
+            # state of other samples (maneuver warm starts, trim branches), from which the same
+            # run could take another path. They receive its results and case count.
+            shared = self._problem_comm.bcast(
+                (shared, self.iter_count, [c.get('start') for c in starts])
+                if self._color == 0
+                else None,
+                root=0,
             )
-            if ok and self.options['polish']:
-                self._polish(f'local{j}', hook, expensive, cheap)
-            self._local_run['success'] = ok
-            self._local_run.setdefault('error', None)
-            runs.append(self._local_run)
+            (runs, self._best, self._least, local_row), self.iter_count, numbers = shared
+            if local_row is not None:
+                self.stage_summary['local'] = local_row
+            for c, j in zip(starts, numbers, strict=True):
+                c['start'] = j
         self.candidates = [
             {**c, 'x': [float(v) for v in c['x']], 'start': c.get('start')} for c in cands
         ]
@@ -327,6 +320,37 @@ class GlobalSearchDriver(StagedDriver):
         final['feasible'] = bool(ok and final['max_violation'] <= tol)
         self._stage = None
         return not final['feasible']
+
+    def _local_stage(self, starts, hook, expensive, cheap, start):
+        """The local runs from ``starts`` (the first model copy only); their rows."""
+        runs = []
+        for j, c in enumerate(starts):
+            c['start'] = j
+            self._local_run = {
+                'start': j,
+                'sample': c['sample'],
+                'evaluations': 0,
+                'objective': None,
+            }
+            # every start from a cold state (the hook resets what the last run left warm)
+            # the run from the driver's start is the reference strategy's: without the
+            # relaxed constraints either in its first part
+            initial = c['sample'] is None
+            ok = self._one_run(
+                f'local{j}',
+                c['x'],
+                hook,
+                expensive,
+                cheap,
+                relaxed=initial,
+                exact=start if initial else None,
+            )
+            if ok and self.options['polish']:
+                self._polish(f'local{j}', hook, expensive, cheap)
+            self._local_run['success'] = ok
+            self._local_run.setdefault('error', None)
+            runs.append(self._local_run)
+        return runs
 
     def _one_run(self, tag, x, hook, expensive, cheap, relaxed=False, exact=None):
         """

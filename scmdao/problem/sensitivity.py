@@ -21,6 +21,7 @@ relative KKT residual says how well the point satisfies the conditions. An equal
 
 import numpy as np
 import openmdao.api as om
+from openmdao.utils.mpi import MPI
 
 from scmdao.config import registry
 from scmdao.core.violation import bound_array, reference_scale
@@ -145,7 +146,9 @@ def load_factor_sensitivity(prob, case, mult, step=1e-4):
     group = getattr(prob.model, registry.TURN_TRIM)
     outputs = {}
     for sign in (1.0, -1.0):
-        sub = om.Problem(reports=False)
+        # on this process alone: under MPI only rank 0 summarizes, and a Problem on the world
+        # communicator would wait in its setup for the other ranks
+        sub = om.Problem(reports=False, comm=MPI.COMM_SELF if MPI else None)
         sub.model.add_subsystem(
             'g',
             TrimGroup(
