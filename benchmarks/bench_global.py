@@ -123,6 +123,12 @@ def _one(spec, out, method, study, seed):
     return row
 
 
+def _write_atomic(path, text):
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 def best_known(rows):
     """Study -> (best feasible range, where it comes from)."""
     known = json.loads(KNOWN.read_text()) if KNOWN.exists() else {}
@@ -148,7 +154,10 @@ def table(rows, match):
         '|---|---:|---|---:|---:|:---:|---:|---:|---:|',
     ]
     order = list(studies())
-    for study in sorted({r['study'] for r in rows}, key=order.index):
+    for study in sorted(
+        {r['study'] for r in rows},
+        key=lambda s: (s not in order, order.index(s) if s in order else s),
+    ):
         ref = best[study][0]
         for method in METHODS:
             rs = [r for r in rows if r['study'] == study and r['method'] == method]
@@ -217,12 +226,13 @@ def main():
         rows = [r for r in rows if (r['study'], r['method'], r['seed']) in done]
         print(f'bench_global: {len(todo)} runs, {args.jobs} at a time, into {out}', flush=True)
         t0 = time.perf_counter()
-        with ThreadPoolExecutor(args.jobs) as pool:
-            futures = [pool.submit(_one, *a) for a in todo]
+        pool = ThreadPoolExecutor(args.jobs)
+        futures = [pool.submit(_one, *a) for a in todo]
+        try:
             for i, future in enumerate(as_completed(futures)):
                 row = future.result()
                 rows.append(row)
-                results.write_text(json.dumps(rows, indent=1))
+                _write_atomic(results, json.dumps(rows, indent=1))
                 r = row
                 print(
                     f'[{i + 1}/{len(todo)}] {r["study"]} {r["method"]} seed {r["seed"]}: '
@@ -231,6 +241,9 @@ def main():
                     f'wall={r.get("wall_s")}  ({time.perf_counter() - t0:.0f} s)',
                     flush=True,
                 )
+        finally:
+            # on an interrupt: the runs not started are dropped (a run again does them)
+            pool.shutdown(wait=True, cancel_futures=True)
     print(table(rows, args.match))
     return 0
 

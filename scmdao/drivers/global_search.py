@@ -19,18 +19,18 @@ find a better island far from that path, and spends its expensive evaluations (n
    least violation first;
 3. ``local``: with ``include_initial`` (the default) the first local run starts from the
    design the driver started from (``local0``, ``sample`` None in its row). Then the candidates
-   are clustered greedily (best first; one within
-   ``cluster_distance``, in the normalized max norm over the sampled variables, of a kept one is
-   dropped), and a local optimization (the driver's own optimizer, the full bounds) runs from
-   each of the first ``n_starts``, recorded under ``local<j>``, j = 0, 1, .... With
-   ``cheap_first`` (the default) and expensive constraints, each run is the reference strategy
-   from that start: optimize without the expensive constraints (``local0_cheap``, stage hook
-   ``'local_cheap'``), evaluate that optimum with every constraint (``local0_check``), and
-   optimize with every constraint from it (``local0``) only if it violates one. With ``polish``
-   (the default) each run that ended well is improved from its end (`_polish`): a relaxed pass
-   optimizes without the expensive and the ``relaxed_constraints`` and checks that optimum
-   with every constraint after ``sample_hook`` has re-set the state there (``local0_relaxed_*``);
-   if it is not feasible, the run is made once more from its end (``local0_polish``);
+   are clustered greedily (best first; one within ``cluster_distance``, in the normalized max
+   norm over the sampled variables, of a kept one is dropped), and a local optimization (the
+   driver's own optimizer, the full bounds) runs from each of the first ``n_starts``, recorded
+   under ``local<j>`` (j from 1 with ``include_initial``). With ``cheap_first`` (the default)
+   and expensive constraints, each run is the reference strategy from that start: optimize
+   without the expensive constraints (``local<j>_cheap``, stage hook ``'local_cheap'``),
+   evaluate that optimum with every constraint (``local<j>_check``), and optimize with every
+   constraint from it (``local<j>``) only if it violates one. With ``polish`` (the default)
+   each run that ended well is improved from its end (`_polish`): a relaxed pass optimizes
+   without the expensive and the ``relaxed_constraints`` and checks that optimum with every
+   constraint after ``sample_hook`` has re-set the state there (``local<j>_relaxed_*``); if it
+   is not feasible, the run is made once more from its end (``local<j>_polish``);
 4. ``final``: the best feasible design evaluated in the screen and local stages is set,
    evaluated and recorded (if there is none, the least-violating, and the run fails).
 
@@ -170,14 +170,14 @@ class GlobalSearchDriver(StagedDriver):
         return qmc.LatinHypercube(d, scramble=True, rng=seed).random(n)
 
     def _expensive(self):
-        names = self.options['expensive_constraints']
-        unknown = [n for n in names if n not in self._all_cons]
-        if unknown:
-            raise RuntimeError(
-                f'{self.msginfo}: expensive_constraints {unknown} are not constraints; '
-                f'constraints: {list(self._all_cons)}'
-            )
-        return names
+        for option in ('expensive_constraints', 'relaxed_constraints'):
+            unknown = [n for n in self.options[option] if n not in self._all_cons]
+            if unknown:
+                raise RuntimeError(
+                    f'{self.msginfo}: {option} {unknown} are not constraints; '
+                    f'constraints: {list(self._all_cons)}'
+                )
+        return self.options['expensive_constraints']
 
     def _row(self, stage, rows, evaluations=None):
         """The stage's summary row from its gathered ``(k, ran, (violation, objective), x)``."""
@@ -272,11 +272,18 @@ class GlobalSearchDriver(StagedDriver):
         starts = self._distinct(cands, mask)[: self.options['n_starts']]
         if self.options['include_initial']:
             # the design the driver started from first, as MATLAB's GlobalSearch runs its local
-            # solver from x0 first: the driver is then never worse than a local run from there
+            # solver from x0 first: the reference strategy's first two stages from there
             starts.insert(0, {'sample': None, 'violation': None, 'objective': None, 'x': x0})
+        error = None
         if self._color == 0:
-            runs = self._local_stage(starts, hook, expensive, cheap, start)
-            shared = (runs, self._best, self._least, self.stage_summary.get('local'))
+            try:
+                runs = self._local_stage(starts, hook, expensive, cheap, start)
+            except Exception as err:
+                if self._num_colors == 1:
+                    raise
+                # the other copies wait in the broadcast below: raise everywhere, not here only
+                runs, error = [], f'{type(err).__name__}: {err}'
+            shared = (runs, self._best, self._least, self.stage_summary.get('local'), error)
         if self._num_colors > 1:
             # only the first model copy makes the local runs: the others' models hold the
             # state of other samples (maneuver warm starts, trim branches), from which the same
@@ -287,7 +294,9 @@ class GlobalSearchDriver(StagedDriver):
                 else None,
                 root=0,
             )
-            (runs, self._best, self._least, local_row), self.iter_count, numbers = shared
+            (runs, self._best, self._least, local_row, error), self.iter_count, numbers = shared
+            if error is not None:
+                raise RuntimeError(f'{self.msginfo}: the local stage stopped: {error}')
             if local_row is not None:
                 self.stage_summary['local'] = local_row
             for c, j in zip(starts, numbers, strict=True):
@@ -318,6 +327,10 @@ class GlobalSearchDriver(StagedDriver):
             self._note('final', chosen[2])
         final = self.stage_summary['final']
         final['feasible'] = bool(ok and final['max_violation'] <= tol)
+        if self._num_colors > 1:
+            # the other copies' models hold other maneuver warm starts: the first copy's
+            # evaluation (the recorded one) is the run's
+            self.stage_summary['final'] = final = self._problem_comm.bcast(final, root=0)
         self._stage = None
         return not final['feasible']
 
@@ -352,13 +365,15 @@ class GlobalSearchDriver(StagedDriver):
             runs.append(self._local_run)
         return runs
 
-    def _one_run(self, tag, x, hook, expensive, cheap, relaxed=False, exact=None):
+    def _one_run(self, tag, x, hook, expensive, cheap, relaxed=False, exact=None, key=''):
         """
         One local run from normalized x, its cases under ``tag``; True if it ended well.
 
         With ``relaxed`` its cheap part leaves the relaxed constraints out as well (the run is
         then the reference strategy's first two stages, and more if its check fails). ``exact``
-        (design variable name -> value) sets the start instead of x.
+        (design variable name -> value) sets the start instead of x. The run's row gets
+        ``<key>cheap_success``, ``<key>cheap_error`` and ``<key>error`` (``key`` 'polish_' for
+        the polish's run again, so that the first run's fields stay).
         """
         self._stage = 'local'
         if exact is None:
@@ -373,10 +388,10 @@ class GlobalSearchDriver(StagedDriver):
             left_out |= set(self.options['relaxed_constraints'])
             cheap = [n for n in self._all_cons if n not in left_out]
         if left_out and self.options['cheap_first']:
-            if self._cheap_optimum(tag, cheap, hook):
+            if self._cheap_optimum(tag, cheap, hook, key=f'{key}cheap'):
                 return True  # its optimum without the left-out constraints meets them all
         ok = self._local('local', list(self._all_cons), prefix=tag)
-        self._local_run['error'] = self.stage_summary['local'].pop('error')
+        self._local_run[f'{key}error'] = self.stage_summary['local'].pop('error')
         self.stage_summary['local'].pop('success')
         return ok
 
@@ -385,7 +400,9 @@ class GlobalSearchDriver(StagedDriver):
         Improve a run that ended well: a relaxed pass, then the run again, from its end.
 
         The relaxed pass (cases ``<tag>_relaxed_cheap``, ``<tag>_relaxed_check``; only with
-        expensive or relaxed constraints) is RandomRestart's first two stages from the run's end:
+        relaxed constraints, or with expensive ones when ``cheap_first`` is off: otherwise the run
+        again starts with the same optimization) is RandomRestart's first two stages from the
+        run's end:
         optimize without the expensive and the relaxed constraints (stage hook ``'local_cheap'``),
         re-set the state there with the sample hook and evaluate every constraint. If that point
         is feasible the polish is done (the best feasible point seen is kept, whichever it is).
@@ -396,14 +413,16 @@ class GlobalSearchDriver(StagedDriver):
         row = self._local_run
         x_end = self._normalized()
         left_out = set(expensive) | set(self.options['relaxed_constraints'])
-        if left_out:
+        if left_out - (set(expensive) if self.options['cheap_first'] else set()):
             self._stage = 'local'
             self._set_normalized(self._prepare(x_end, hook))
             kept = [n for n in self._all_cons if n not in left_out]
             row['relaxed'] = self._cheap_optimum(f'{tag}_relaxed', kept, hook, key='relaxed')
             if row['relaxed']:
                 return
-        row['polished'] = self._one_run(f'{tag}_polish', x_end, hook, expensive, cheap)
+        row['polished'] = self._one_run(
+            f'{tag}_polish', x_end, hook, expensive, cheap, key='polish_'
+        )
 
     def _cheap_optimum(self, tag, kept, hook, key='cheap'):
         """

@@ -83,7 +83,8 @@ GLOBAL_DESCRIPTIONS = {
     "which may be on a better branch than the run's own); if it is infeasible, run once more "
     'from the end with every constraint',
     'include_initial': 'make the first local run from the design the driver starts from, before '
-    'the runs from the candidates (the driver is then never worse than one local run from there)',
+    'the runs from the candidates: its first part leaves the relaxed constraints out as well (the '
+    "reference strategy's first two stages from there)",
 }
 
 
