@@ -167,9 +167,21 @@ def _compiled_locals(blocks, name):
             sparsity[b.function.name()] = [_pattern(jsp), _pattern(hsp)]
         return functions, sparsity
 
-    return compiled_from(
-        [b.function for b in blocks], name, build, tag=inspect.getsource(local_derivatives)
-    )
+    return compiled_from([b.function for b in blocks], name, build, tag=_derivation_tag())
+
+
+#: The layout of the library's functions and of its sidecar (`_compiled_locals`'s ``build``);
+#: change it with that layout, so that an old library is not read the new way.
+_LAYOUT_VERSION = '1'
+
+
+def _derivation_tag():
+    """What identifies the code that derives a library's functions from the block functions."""
+    try:
+        code = inspect.getsource(local_derivatives)
+    except OSError:  # installed without sources: the compiled code object instead
+        code = local_derivatives.__code__.co_code.hex()
+    return f'layout {_LAYOUT_VERSION}\n{code}'
 
 
 def _pattern(sparsity):
@@ -185,7 +197,7 @@ def _sparsity(pattern):
 def _dm(matrix):
     """A scipy sparse matrix as a CasADi DM (from its CSC arrays, without a Python loop)."""
     m = sp.csc_matrix(matrix)
-    m.sort_indices()
+    m.sum_duplicates()  # canonical: sorted row indices, no repeated entries
     pattern = ca.Sparsity(m.shape[0], m.shape[1], m.indptr.tolist(), m.indices.tolist())
     return ca.DM(pattern, m.data)
 
