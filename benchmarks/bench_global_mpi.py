@@ -20,13 +20,12 @@ Needs the MPI extra (scripts/install_mpi.sh).
 import argparse
 import json
 import os
-import subprocess
 import sys
-import time
 import tomllib
 from pathlib import Path
 
 import numpy as np
+from bench_map_mpi import run  # the same timed command, checked
 
 from scmdao.core.recording import driver_cases
 
@@ -69,15 +68,6 @@ def write_case(src, path):
     Path(path).write_text('\n'.join(lines) + '\n')
 
 
-def run(cmd, env):
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    if p.returncode != 0:
-        sys.exit(f'{" ".join(cmd)} failed:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}')
-    return wall
-
-
 def recorded(folder):
     """(name, success, design) of every driver case of a run folder, in the run's order."""
     _, cases = driver_cases(folder / 'cases.sql')
@@ -105,8 +95,8 @@ def main():
     env = dict(os.environ, OPENMDAO_REPORTS='0', OPENBLAS_NUM_THREADS='1')
     base = [sys.executable, '-m', 'scmdao.cli', 'run', str(case), '--quiet', '--n2-dir', str(out)]
     walls = {
-        'serial': run([*base, '--out', str(out / 'serial')], env),
-        'mpi': run([str(mpiexec), '-n', str(args.ranks), *base, '--out', str(out / 'mpi')], env),
+        'serial': run([*base, '--out', str(out / 'serial')], env)[0],
+        'mpi': run([str(mpiexec), '-n', str(args.ranks), *base, '--out', str(out / 'mpi')], env)[0],
     }
     s = {k: json.loads((out / k / 'summary.json').read_text()) for k in walls}
     print(

@@ -244,6 +244,8 @@ def plot_front(rows, path, title=''):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
+    from scmdao.problem.plots import mark_on_axis
+
     ok = [r for r in rows if r['success']]
     bad = [r for r in rows if not r['success']]
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
@@ -262,16 +264,15 @@ def plot_front(rows, path, title=''):
         ax.plot([], [], '-', color='C3', lw=2, label='slope dD*/dT_max (KKT multiplier)')
     if bad:
         # on the axis, not at a range: an infeasible limit has no optimum to draw
-        ax.plot(
+        mark_on_axis(
+            ax,
             [r['max_time_s'] for r in bad],
-            [0.04] * len(bad),
-            'x',
+            label='no feasible design found (no optimum)',
             color='k',
+            height=0.04,
             ms=10,
             mew=2,
-            transform=ax.get_xaxis_transform(),
-            clip_on=False,
-            label='no feasible design found (no optimum)',
+            zorder=None,
         )
     ax.set_xlabel('maneuver time limit T_max (s)')
     ax.set_ylabel('optimal range D* (m)')

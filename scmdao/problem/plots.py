@@ -298,22 +298,28 @@ def _family_styles(keys):
     return styles
 
 
-def _mark_failures(ax, it, label=True):
-    """Red crosses along the bottom of a panel at the failed cases."""
-    if it.size == 0:
+def mark_on_axis(ax, x, label=None, color='red', height=0.03, ms=7, mew=1.8, zorder=5):
+    """Crosses along the bottom of a panel at abscissae ``x`` (points that have no value)."""
+    x = np.asarray(x, dtype=float)
+    if x.size == 0:
         return
     ax.plot(
-        it,
-        np.full(it.size, 0.03),
+        x,
+        np.full(x.size, height),
         'x',
-        color='red',
-        ms=7,
-        mew=1.8,
+        color=color,
+        ms=ms,
+        mew=mew,
         transform=ax.get_xaxis_transform(),
         clip_on=False,
-        label=f'failed analysis ({it.size})' if label else None,
-        zorder=5,
+        label=label,
+        zorder=zorder,
     )
+
+
+def _mark_failures(ax, it, label=True):
+    """Red crosses along the bottom of a panel at the failed cases."""
+    mark_on_axis(ax, it, label=f'failed analysis ({it.size})' if label else None)
 
 
 def _spread(y, gap, top):
