@@ -14,14 +14,39 @@ def rng():
     return np.random.default_rng(20240611)
 
 
+def pytest_addoption(parser):
+    """``--integration``: run the end-to-end tier too (what ``.ci/run`` runs)."""
+    parser.addoption(
+        '--integration',
+        action='store_true',
+        help='run the tests marked integration too: whole studies, maps and sweeps, CLI '
+        'processes, signals and MPI ranks (.ci/run passes it)',
+    )
+
+
+def _integration_selected(config):
+    return config.getoption('--integration') or 'integration' in (
+        config.getoption('markexpr') or ''
+    )
+
+
 def pytest_collection_modifyitems(config, items):
-    """Skip the tests marked slow unless SCMDAO_SLOW=1; each has a reduced form that runs."""
-    if os.environ.get('SCMDAO_SLOW') == '1':
-        return
-    skip = pytest.mark.skip(reason='slow check; run with SCMDAO_SLOW=1 (reduced form runs)')
+    """
+    Skip the two tiers that ``pytest -q`` alone leaves out.
+
+    - ``integration``: end-to-end runs, skipped unless ``--integration`` (or ``-m integration``);
+      ``.ci/run`` runs them. The fast tier tests the same code on the parts.
+    - ``slow``: long checks, skipped unless SCMDAO_SLOW=1; each has a reduced form that runs.
+    """
+    skip_slow = pytest.mark.skip(reason='slow check; run with SCMDAO_SLOW=1 (reduced form runs)')
+    skip_integration = pytest.mark.skip(reason='end-to-end check; run with --integration')
+    slow = os.environ.get('SCMDAO_SLOW') == '1'
+    integration = _integration_selected(config)
     for item in items:
-        if 'slow' in item.keywords:
-            item.add_marker(skip)
+        if 'slow' in item.keywords and not slow:
+            item.add_marker(skip_slow)
+        elif 'integration' in item.keywords and not integration:
+            item.add_marker(skip_integration)
 
 
 @pytest.fixture(scope='session')

@@ -1,23 +1,29 @@
 """
 Bad input: exit code 2 and one line naming the input, never a traceback, never a lost recorder.
 
-Each CLI case runs ``python -m scmdao.cli`` in a subprocess. None of them runs an optimization:
-everything is checked before a model is built. The output-path and recorder cases use the
-recorder of one real A1 run, the session's (tests/conftest.py).
+Each CLI case calls ``scmdao.cli.main`` in the test process, with its own stdout and stderr, as
+the ``scmdao`` command does (an exception escaping ``main`` is printed as Python prints it);
+the entry point itself is checked in a process of its own, ``python -m scmdao.cli``. None of
+them runs an optimization: everything is checked before a model is built. The output-path and
+recorder cases use the recorder of one real A1 run, the session's (tests/conftest.py).
 """
 
+import contextlib
+import io
 import json
 import os
 import shutil
 import sqlite3
 import subprocess
 import sys
+import traceback
 from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
 import pytest
 
+from scmdao.cli import main as cli_main
 from scmdao.core.recording import write_identity
 from scmdao.problem.case import CaseError, case_from_dict, check_case, load_case
 
@@ -26,7 +32,8 @@ A1 = 'cases/a1_reduced.toml'
 ROOT = os.geteuid() == 0
 
 
-def cli(*args, cwd=None):
+def cli_process(*args, cwd=None):
+    """``python -m scmdao.cli ARGS`` in a process of its own."""
     return subprocess.run(
         [sys.executable, '-m', 'scmdao.cli', *map(str, args)],
         env=ENV,
@@ -35,6 +42,26 @@ def cli(*args, cwd=None):
         timeout=120,
         cwd=cwd,
     )
+
+
+def cli(*args, cwd=None):
+    """
+    ``scmdao ARGS`` in the test process: exit status, stdout and stderr as a process would give.
+
+    An exception that escapes ``main`` is what Python would print: a traceback on stderr and
+    status 1, so that ``assert_refused`` fails on it exactly as on a subprocess.
+    """
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.chdir(cwd or os.getcwd()):
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = cli_main([str(a) for a in args])
+            except SystemExit as stop:
+                code = stop.code if isinstance(stop.code, int) else 1
+            except Exception:
+                traceback.print_exc()
+                code = 1
+    return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
 
 
 def assert_refused(proc, words):
@@ -351,7 +378,7 @@ def test_option_cli(command, argv, words, tmp_path, a1_run):
 
 
 def test_unknown_command():
-    assert_refused(cli('optimize', A1), ['invalid choice', 'optimize'])
+    assert_refused(cli_process('optimize', A1), ['invalid choice', 'optimize'])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -402,7 +429,7 @@ def test_locked_out_names_the_other_run(existing_run):
     (out / '.scmdao.lock').write_text(
         json.dumps(
             {
-                'pid': os.getpid(),
+                'pid': os.getppid(),  # a live process that is not this one
                 'host': os.uname().nodename,
                 'started': 'now',
                 'command': 'scmdao run other',
@@ -414,7 +441,7 @@ def test_locked_out_names_the_other_run(existing_run):
     if socket.gethostname() != os.uname().nodename:
         pytest.skip('host names differ')
     proc = cli('run', A1, '--out', out, '--quiet', '--n2-dir', out / 'n2')
-    assert_refused(proc, ['in use by another run', f'pid {os.getpid()}', 'scmdao run other'])
+    assert_refused(proc, ['in use by another run', f'pid {os.getppid()}', 'scmdao run other'])
     assert n_cases(out / 'cases.sql') == n
 
 
@@ -508,6 +535,7 @@ def test_resume_refuses_another_run(kind, case, words, a1_run, tmp_path):
     assert not (out / 'cases.part1.sql').exists()
 
 
+@pytest.mark.integration
 def test_plot_of_a_study_recorder_still_works(a1_run, tmp_path):
     proc = cli('plot', a1_run / 'cases.sql', '--out', tmp_path / 'p')
     assert proc.returncode == 0, proc.stderr
@@ -577,4 +605,4 @@ def test_debug_before_or_after_the_subcommand_shows_the_traceback(args, tmp_path
 
 
 def test_without_debug_no_traceback(tmp_path):
-    assert_refused(cli('run', 'nope.toml', cwd=tmp_path), ['nope.toml', 'does not exist'])
+    assert_refused(cli_process('run', 'nope.toml', cwd=tmp_path), ['nope.toml', 'does not exist'])

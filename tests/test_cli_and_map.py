@@ -17,6 +17,7 @@ def test_cli_trim_nominal(tmp_path, capsys):
     assert 'thrust' in capsys.readouterr().out
 
 
+@pytest.mark.integration
 def test_cli_run_writes_outputs(tmp_path, capsys):
     out = tmp_path / 'a1'
     assert (

@@ -20,6 +20,8 @@ import pytest
 
 from scmdao.cli import main
 
+pytestmark = pytest.mark.integration  # processes, signals and whole runs
+
 ENV = dict(os.environ, OPENMDAO_REPORTS='0')
 A1 = 'cases/a1_reduced.toml'
 

@@ -30,10 +30,13 @@ MPIEXEC = Path(sys.executable).with_name('mpiexec')
 HAVE_MPI = MPIEXEC.exists() and all(
     importlib.util.find_spec(m) is not None for m in ('mpi4py', 'petsc4py')
 )
-pytestmark = pytest.mark.skipif(
-    not HAVE_MPI and os.environ.get('SCMDAO_REQUIRE_MPI') != '1',
-    reason='MPI extra not installed (scripts/install_mpi.sh)',
-)
+pytestmark = [
+    pytest.mark.integration,
+    pytest.mark.skipif(
+        not HAVE_MPI and os.environ.get('SCMDAO_REQUIRE_MPI') != '1',
+        reason='MPI extra not installed (scripts/install_mpi.sh)',
+    ),
+]
 FIELDS = COMPARED_FIELDS
 
 

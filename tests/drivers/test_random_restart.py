@@ -236,3 +236,21 @@ def test_search_batches_end_at_the_first_feasible_sample_in_order(tmp_path):
     assert four.stage_summary['search']['x'] == one.stage_summary['search']['x']
     assert p4.get_val('x')[0] == pytest.approx(p1.get_val('x')[0], abs=1e-12)
     assert p4.get_val('y')[0] == pytest.approx(p1.get_val('y')[0], abs=1e-12)
+
+
+def test_a_local_run_on_its_iteration_limit_prints_no_failure_banner(tmp_path, capsys):
+    # ScipyOptimizeDriver prints 'Optimization FAILED.' with scipy's message whenever a run ends
+    # unconverged; a staged driver keeps the message in its stage row and prints nothing
+    d = rr(maxiter=2)
+    p = build(d, tmp_path / 'rr.sql', x0=3.6)
+    p.run_driver()
+    out = capsys.readouterr().out
+    assert 'Optimization FAILED' not in out and 'Iteration limit' not in out, out
+    messages = [row.get('message') for row in d.stage_summary.values()]
+    assert any(m and 'Iteration limit reached' in m for m in messages), d.stage_summary
+    # a plain ScipyOptimizeDriver run still prints it (what the filter relies on)
+    plain = build(
+        om.ScipyOptimizeDriver(optimizer='SLSQP', maxiter=2, disp=False), tmp_path / 'p.sql', 1.0
+    )
+    plain.run_driver()
+    assert 'Optimization FAILED.\nIteration limit reached' in capsys.readouterr().out

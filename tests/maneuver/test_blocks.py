@@ -30,7 +30,9 @@ def expanded():
     return ManeuverNLP(10, derivatives='expanded')
 
 
-@pytest.mark.parametrize('derivatives', ['mapped', 'compiled'])
+@pytest.mark.parametrize(
+    'derivatives', [pytest.param('mapped', marks=pytest.mark.integration), 'compiled']
+)
 def test_block_derivatives_equal_the_whole_graph(derivatives):
     nlp = ManeuverNLP(6, derivatives=derivatives)
     ref = ManeuverNLP(6, derivatives='expanded')

@@ -63,6 +63,7 @@ def test_other_design_solves_and_differs(nominal):
     assert abs(r.time - nominal.time) > 1e-3
 
 
+@pytest.mark.integration
 def test_impossible_fixed_time_raises():
     # a coarse grid: what is checked is the failure's report, not the turn
     with pytest.raises(ManeuverError, match='IPOPT status'):
@@ -97,8 +98,10 @@ FD_DESIGN = {'fin_span': 0.22, 'fin_root_x': 3.8}
     # (-0.0206352, the same for steps of 1e-6 and 1e-5 relative) by 2.3e-4 relative: a bias of
     # the envelope derivative at the solver's tolerance, not FD noise (docs/model.md 12.1); every
     # other input agrees to 1e-4
-    [({}, 1e-4), (FD_DESIGN, 5e-4)],
-    ids=['nominal', 'fins22_x380'],
+    [
+        pytest.param({}, 1e-4, id='nominal'),
+        pytest.param(FD_DESIGN, 5e-4, id='fins22_x380', marks=pytest.mark.integration),
+    ],
 )
 def test_component_partials_match_central_fd(values, rtol):
     """-lam_p against central finite differences of the optimal objective, every input."""
@@ -138,6 +141,7 @@ def test_grid_convergence_doubling_from_the_default(nominal):
     assert abs(doubled - nominal.time) / nominal.time < 0.01
 
 
+@pytest.mark.integration
 def test_cli_maneuver_writes_json_and_plot(tmp_path):
     import json
 
@@ -178,6 +182,7 @@ def test_total_wall_time_bound_stops_the_cold_starts():
         maneuver(max_wall_time=0.0)
 
 
+@pytest.mark.integration
 def test_one_cold_start_unless_more_are_asked_for():
     """``starts=1`` (default) stops at the first converged start; ``starts=3`` keeps the fastest."""
     from scmdao.maneuver.solve import START_LOAD_FACTORS

@@ -61,6 +61,7 @@ def _solve(limits, design, env, name=None):
     return r, maneuver_nlp(N, limits=limits, **kw).limit_activity(r)
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize('name', sorted(BINDING))
 def test_limit_binds_at_its_documented_value(name):
     limits, design, env = BINDING[name]

@@ -114,6 +114,7 @@ def small_map(tmp_path_factory):
     return out, s
 
 
+@pytest.mark.integration
 def test_map_nominal_point_and_records(small_map):
     out, s = small_map
     data = read_map(out / 'cases.sql')
@@ -146,6 +147,7 @@ def test_map_nominal_point_and_records(small_map):
     assert summary['best']['by_max_time']['5.5']['range'] == pytest.approx(best)
 
 
+@pytest.mark.integration
 def test_map_plots_from_the_recorder_alone(small_map, tmp_path, capsys):
     out, _ = small_map
     assert main(['plot', str(out / 'cases.sql'), '--out', str(tmp_path)]) == 0
@@ -156,6 +158,7 @@ def test_map_plots_from_the_recorder_alone(small_map, tmp_path, capsys):
     assert 'map_feasible.png' in capsys.readouterr().out
 
 
+@pytest.mark.integration
 def test_failed_maneuver_is_recorded_and_the_map_goes_on(tmp_path, monkeypatch):
     real = maneuver_comp.maneuver
 
@@ -182,6 +185,7 @@ def test_failed_maneuver_is_recorded_and_the_map_goes_on(tmp_path, monkeypatch):
     assert not data['feasible'][1].any()
 
 
+@pytest.mark.integration
 def test_an_incomplete_map_is_refused(small_map, tmp_path):
     import shutil
     import sqlite3

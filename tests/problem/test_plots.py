@@ -258,6 +258,7 @@ def test_configuration_of_a_foreign_recorder_falls_back_to_nominal(failing):
     assert data['range'] is None and data['mass'] is None
 
 
+@pytest.mark.integration
 def test_cli_plot(a1, tmp_path, capsys):
     out = tmp_path / 'a1'
     shutil.copytree(a1[0], out)  # this test replaces the run's plots

@@ -32,7 +32,9 @@ def test_start_point_is_the_nominal_trim():
     assert np.abs(prob.get_val('level_trim.force_residual')).max() < 1e-6
 
 
-@pytest.mark.parametrize('name', ['a1_reduced', 'a2_full'])
+@pytest.mark.parametrize(
+    'name', ['a1_reduced', pytest.param('a2_full', marks=pytest.mark.integration)]
+)
 def test_study_converges_feasible_and_beats_nominal(name, tmp_path, request):
     case = load_case(f'cases/{name}.toml')
     if name == 'a1_reduced':  # the session's A1 study: the same run, made once
@@ -83,6 +85,7 @@ def test_a1_optimum_trim_matches_standalone(a1_study):
     assert s['performance']['range_m'] == pytest.approx(ref['range_m'], rel=1e-9)
 
 
+@pytest.mark.integration
 def test_b_relaxed_check_totals_with_the_maneuver():
     """The assembled model with the turning trim and the maneuver constraint (SPEC 8)."""
     prob = build_problem(load_case('cases/b_relaxed.toml'), driver=False)

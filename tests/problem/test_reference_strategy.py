@@ -47,6 +47,7 @@ def _feasible_with_the_maneuver(s):
     return s
 
 
+@pytest.mark.integration
 def test_c_active_from_the_a2_optimum_does_not_fall_back(tmp_path):
     # reduced form of the next test (13 s instead of 55): from the A2 optimum the driver keeps
     # the better design it converges to, feasible with the turn and the maneuver

@@ -25,6 +25,7 @@ def _run(case, out, *more):
     assert (out / 'summary.json').is_file()
 
 
+@pytest.mark.integration
 def test_reports_are_written_into_the_run_folder(short_a1, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     out = tmp_path / 'with'
@@ -36,6 +37,7 @@ def test_reports_are_written_into_the_run_folder(short_a1, tmp_path, monkeypatch
     assert not list(tmp_path.glob('*_out'))
 
 
+@pytest.mark.integration
 def test_no_reports_without_the_flag(short_a1, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     out = tmp_path / 'without'

@@ -11,6 +11,7 @@ import pytest
 from scmdao.cli import main
 
 
+@pytest.mark.integration
 def test_kill_then_resume_gives_the_same_optimum(tmp_path, a1_study):
     out = tmp_path / 'a1'
     env = dict(os.environ, OPENMDAO_REPORTS='0')

@@ -75,6 +75,7 @@ def _a2(start_design=None, mass_upper=None, start=None):
     return case, prob
 
 
+@pytest.mark.integration
 def test_mass_bound_sensitivity_of_the_full_design_study_equals_re_optimization():
     # SLSQP from the nominal stops short on A2 (docs/studies.md); from its design with fresh
     # trims it converges, and the KKT point there is the one the check needs

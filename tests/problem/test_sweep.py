@@ -2,11 +2,14 @@
 
 import json
 
+import pytest
+
 from scmdao.problem import plots
 from scmdao.problem.case import case_from_dict
 from scmdao.problem.study import run_sweep
 
 
+@pytest.mark.integration
 def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path, monkeypatch):
     # each point's history and configuration plots are asked for, not drawn: drawing them was a
     # third of this test's time and is what tests/problem/test_plots.py checks (a plot that fails
