@@ -17,6 +17,10 @@ number, so that a parallel run records the cases of a serial one. The other stag
 runs that every copy makes and the first copy records.
 """
 
+import contextlib
+import io
+import sys
+
 import numpy as np
 import openmdao.api as om
 from openmdao.utils.mpi import MPI
@@ -382,12 +386,15 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
             self.jacobian_check(enabled=every),
         ):
             try:
-                failed = super().run()
+                with _without_failure_banner():
+                    failed = super().run()
                 error = None
             except om.AnalysisError as err:
                 failed, error = True, str(err)
         row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
-        row.update({'success': not failed, 'error': error})
+        result = getattr(self, '_scipy_optimize_result', None)
+        message = None if error is not None or result is None else getattr(result, 'message', None)
+        row.update({'success': not failed, 'error': error, 'message': message})
         return not failed
 
     def _note(self, stage, x):
@@ -399,3 +406,55 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
                 'x': [float(v) for v in x],
             }
         )
+
+
+class _BannerFilter(io.TextIOBase):
+    """
+    A stdout that passes every line on except ScipyOptimizeDriver's three-line failure banner.
+
+    ScipyOptimizeDriver prints ``Optimization FAILED.``, scipy's message and a rule whenever a
+    run ends unconverged, quiet or not. A staged driver's local run that stops on its iteration
+    limit is one stage of many and its outcome is in `stage_summary` (``success``, ``message``),
+    so that banner would be a warning the user cannot act on.
+    """
+
+    BANNER = 'Optimization FAILED.'
+
+    def __init__(self, stream):
+        super().__init__()
+        self._stream, self._line, self._drop = stream, '', 0
+
+    def write(self, text):
+        """Pass complete lines on, unless they belong to the banner."""
+        self._line += text
+        *lines, self._line = self._line.split('\n')
+        for line in lines:
+            if line == self.BANNER:
+                self._drop = 2  # scipy's message, then the rule
+            elif self._drop:
+                self._drop -= 1
+            else:
+                self._stream.write(line + '\n')
+        return len(text)
+
+    def flush(self):
+        """Flush what was passed on (a partial line stays until its end arrives)."""
+        self._stream.flush()
+
+    def close_line(self):
+        """Pass on a last line that has no newline."""
+        if self._line:
+            self._stream.write(self._line)
+            self._line = ''
+
+
+@contextlib.contextmanager
+def _without_failure_banner():
+    """Run a block with ScipyOptimizeDriver's failure banner left out of stdout."""
+    stream = _BannerFilter(sys.stdout)
+    with contextlib.redirect_stdout(stream):
+        try:
+            yield
+        finally:
+            stream.close_line()
+            stream.flush()
