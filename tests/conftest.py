@@ -36,9 +36,12 @@ def pytest_collection_modifyitems(config, items):
 
     - ``integration``: end-to-end runs, skipped unless ``--integration`` (or ``-m integration``);
       ``.ci/run`` runs them. The fast tier tests the same code on the parts.
-    - ``slow``: long checks, skipped unless SCMDAO_SLOW=1; each has a reduced form that runs.
+    - ``slow``: long checks, skipped unless SCMDAO_SLOW=1; each has a reduced form in the fast or
+      the integration tier.
     """
-    skip_slow = pytest.mark.skip(reason='slow check; run with SCMDAO_SLOW=1 (reduced form runs)')
+    skip_slow = pytest.mark.skip(
+        reason='slow check; run with SCMDAO_SLOW=1 (a reduced form runs in a tier)'
+    )
     skip_integration = pytest.mark.skip(reason='end-to-end check; run with --integration')
     slow = os.environ.get('SCMDAO_SLOW') == '1'
     integration = _integration_selected(config)

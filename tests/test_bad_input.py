@@ -11,12 +11,14 @@ recorder cases use the recorder of one real A1 run, the session's (tests/conftes
 import contextlib
 import io
 import json
+import logging
 import os
 import shutil
 import sqlite3
 import subprocess
 import sys
 import traceback
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -48,20 +50,37 @@ def cli(*args, cwd=None):
     """
     ``scmdao ARGS`` in the test process: exit status, stdout and stderr as a process would give.
 
-    An exception that escapes ``main`` is what Python would print: a traceback on stderr and
-    status 1, so that ``assert_refused`` fails on it exactly as on a subprocess.
+    What a process would also print is put on stderr: an exception that escapes ``main`` (a
+    traceback, status 1, as Python prints it), every warning and every log record (pytest would
+    otherwise collect them), so that ``assert_refused`` fails on them as on a subprocess.
     """
     out, err = io.StringIO(), io.StringIO()
-    with contextlib.chdir(cwd or os.getcwd()):
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+    handler = logging.StreamHandler(err)
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        with (
+            contextlib.chdir(cwd or os.getcwd()),
+            contextlib.redirect_stdout(out),
+            contextlib.redirect_stderr(err),
+            warnings.catch_warnings(record=True) as caught,
+        ):
+            warnings.simplefilter('always')
             try:
                 code = cli_main([str(a) for a in args])
             except SystemExit as stop:
-                code = stop.code if isinstance(stop.code, int) else 1
+                code = stop.code
+                if code is not None and not isinstance(code, int):
+                    print(code, file=sys.stderr)
+                    code = 1
             except Exception:
                 traceback.print_exc()
                 code = 1
-    return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
+            for w in caught:
+                print(warnings.formatwarning(w.message, w.category, w.filename, w.lineno), end='')
+    finally:
+        root.removeHandler(handler)
+    return subprocess.CompletedProcess(list(args), code or 0, out.getvalue(), err.getvalue())
 
 
 def assert_refused(proc, words):
@@ -379,6 +398,26 @@ def test_option_cli(command, argv, words, tmp_path, a1_run):
 
 def test_unknown_command():
     assert_refused(cli_process('optimize', A1), ['invalid choice', 'optimize'])
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(
+    'argv, words',
+    [
+        (['trim', A1, '--speed', 'nan'], ['--speed', 'finite']),
+        (['maneuver', A1, '--intervals', '2'], ['--intervals', '>= 4']),
+        (['map', 'cases/b_active.toml', '--grid', '1x5'], ['--grid', '>= 2']),
+        (['front', 'cases/c_active.toml', '--tmax', '5:4:3'], ['--tmax']),
+        (['n2', 'nope.toml'], ['nope.toml', 'does not exist']),
+        (['plot', 'nope.sql'], ['nope.sql']),
+        (['info', '--debug', '--bogus'], ['--bogus']),
+    ],
+    ids=lambda v: v[0] if isinstance(v, list) else None,
+)
+def test_every_command_refuses_in_a_process_of_its_own(argv, words, tmp_path):
+    # what the in-process cases cannot see: import-time output, once-per-process notices and
+    # writes to the file descriptors themselves
+    assert_refused(cli_process(*argv, cwd=Path.cwd()), words)
 
 
 # ---------------------------------------------------------------------------------------------

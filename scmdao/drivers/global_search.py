@@ -392,6 +392,7 @@ class GlobalSearchDriver(StagedDriver):
                 return True  # its optimum without the left-out constraints meets them all
         ok = self._local('local', list(self._all_cons), prefix=tag)
         self._local_run[f'{key}error'] = self.stage_summary['local'].pop('error')
+        self._local_run[f'{key}message'] = self.stage_summary['local'].pop('message', None)
         self.stage_summary['local'].pop('success')
         return ok
 
@@ -435,12 +436,13 @@ class GlobalSearchDriver(StagedDriver):
         and the run was not stopped by a failed analysis (the run is done, as RandomRestart is
         after a feasible check, whether or not the optimizer reported convergence); otherwise the
         design is left at it, for the run with every constraint. The run's row gets
-        ``<key>_success`` and ``<key>_error``.
+        ``<key>_success``, ``<key>_error`` and ``<key>_message`` (the optimizer's).
         """
         ok = self._local('local_cheap', kept, prefix=f'{tag}_cheap')
         row = self.stage_summary.pop('local_cheap')
         self._local_run[f'{key}_success'] = ok
         self._local_run[f'{key}_error'] = row.get('error')
+        self._local_run[f'{key}_message'] = row.get('message')
         self._enter('local')  # the check counts as a point of this local run
         if not self._evaluate(self._prepare(self._normalized(), hook), prefix=f'{tag}_check'):
             return False

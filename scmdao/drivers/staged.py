@@ -410,42 +410,70 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
 
 class _BannerFilter(io.TextIOBase):
     """
-    A stdout that passes every line on except ScipyOptimizeDriver's three-line failure banner.
+    A stdout that passes everything on except ScipyOptimizeDriver's failure banner.
 
-    ScipyOptimizeDriver prints ``Optimization FAILED.``, scipy's message and a rule whenever a
-    run ends unconverged, quiet or not. A staged driver's local run that stops on its iteration
-    limit is one stage of many and its outcome is in `stage_summary` (``success``, ``message``),
-    so that banner would be a warning the user cannot act on.
+    ScipyOptimizeDriver prints ``Optimization FAILED.``, scipy's message and a rule of 35 dashes
+    whenever a run ends unconverged, quiet or not. A staged driver's local run that stops on its
+    iteration limit is one stage of many and its outcome is in `stage_summary` (``success``,
+    ``message``), so that banner would be a warning the user cannot act on. Text that cannot be
+    the start of the banner is passed on as it comes; the rest of the stream's interface
+    (``fileno``, ``isatty``, ``encoding``, ...) is the wrapped stream's.
     """
 
     BANNER = 'Optimization FAILED.'
+    RULE = '-' * 35
+    #: Lines dropped after the banner, at most, looking for its rule.
+    MAX_BANNER_LINES = 6
 
     def __init__(self, stream):
         super().__init__()
         self._stream, self._line, self._drop = stream, '', 0
 
+    def writable(self):
+        """A stdout is writable."""
+        return True
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+    @property
+    def encoding(self):
+        """The wrapped stream's encoding."""
+        return getattr(self._stream, 'encoding', None)
+
+    def fileno(self):
+        """The wrapped stream's file descriptor."""
+        return self._stream.fileno()
+
+    def isatty(self):
+        """Whether the wrapped stream is a terminal."""
+        return self._stream.isatty()
+
     def write(self, text):
-        """Pass complete lines on, unless they belong to the banner."""
+        """Pass text on, unless it belongs to the banner."""
         self._line += text
         *lines, self._line = self._line.split('\n')
         for line in lines:
-            if line == self.BANNER:
-                self._drop = 2  # scipy's message, then the rule
-            elif self._drop:
-                self._drop -= 1
+            if self._drop:
+                self._drop = 0 if line == self.RULE else self._drop - 1
+            elif line == self.BANNER:
+                self._drop = self.MAX_BANNER_LINES
             else:
                 self._stream.write(line + '\n')
+        if self._line and not self._drop and not self.BANNER.startswith(self._line):
+            self._stream.write(self._line)  # a partial line that cannot become the banner
+            self._line = ''
         return len(text)
 
     def flush(self):
-        """Flush what was passed on (a partial line stays until its end arrives)."""
+        """Flush what was passed on."""
         self._stream.flush()
 
     def close_line(self):
         """Pass on a last line that has no newline."""
-        if self._line:
+        if self._line and not self._drop:
             self._stream.write(self._line)
-            self._line = ''
+        self._line = ''
 
 
 @contextlib.contextmanager

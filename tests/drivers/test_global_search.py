@@ -324,3 +324,12 @@ def test_every_case_file_option_reaches_the_driver():
     prob = build_problem(case, recorder=None)
     for k, v in table.items():
         assert prob.driver.options[k] == v, k
+
+
+def test_each_local_run_keeps_its_optimizer_message_and_prints_no_banner(tmp_path, capsys):
+    d = gs(n_samples=8, n_starts=2, maxiter=2)
+    build(d, tmp_path / 'gs.sql', x0=3.6).run_driver()
+    assert 'Optimization FAILED' not in capsys.readouterr().out
+    runs = d.stage_summary['local']['runs']
+    messages = [v for run in runs for k, v in run.items() if k.endswith('message') and v]
+    assert messages and all('Iteration limit reached' in m for m in messages), runs

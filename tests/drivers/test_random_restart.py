@@ -254,3 +254,21 @@ def test_a_local_run_on_its_iteration_limit_prints_no_failure_banner(tmp_path, c
     )
     plain.run_driver()
     assert 'Optimization FAILED.\nIteration limit reached' in capsys.readouterr().out
+
+
+def test_the_banner_filter_passes_everything_else_on():
+    import io
+
+    from scmdao.drivers.staged import _BannerFilter
+
+    out = io.StringIO()
+    f = _BannerFilter(out)
+    f.write('iter 1\nOptim')  # a partial line that could still become the banner is held
+    assert out.getvalue() == 'iter 1\n'
+    f.write('ization FAILED.\nIteration limit reached\nsecond line of a message\n' + '-' * 35)
+    f.write('\nafter')  # a partial line that cannot be the banner is passed on as it comes
+    assert out.getvalue() == 'iter 1\nafter'
+    f.write(' the run\nOptimization FAILED')
+    f.close_line()  # the end of a stage passes on what is held
+    assert out.getvalue() == 'iter 1\nafter the run\nOptimization FAILED'
+    assert f.writable() and f.encoding == out.encoding
