@@ -55,9 +55,8 @@ class CasadiExplicitComponent(om.ExplicitComponent):
         raise NotImplementedError
 
     def _io_meta(self, iotype):
-        meta = self._var_rel2meta
-        names = self._var_rel_names[iotype]
-        return [(n, int(np.prod(meta[n]['shape']))) for n in names]
+        meta = self.get_io_metadata(iotypes=iotype, metadata_keys=['shape'], return_rel_names=True)
+        return [(n, int(np.prod(m['shape']))) for n, m in meta.items()]
 
     def setup_partials(self):
         """Build the CasADi functions and declare the nonzero partials."""

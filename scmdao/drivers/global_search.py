@@ -275,22 +275,22 @@ class GlobalSearchDriver(StagedDriver):
             # solver from x0 first: the reference strategy's first two stages from there
             starts.insert(0, {'sample': None, 'violation': None, 'objective': None, 'x': x0})
         error = None
-        if self._color == 0:
+        if self._copy_index == 0:
             try:
                 runs = self._local_stage(starts, hook, expensive, cheap, start)
             except Exception as err:
-                if self._num_colors == 1:
+                if self._n_copies == 1:
                     raise
                 # the other copies wait in the broadcast below: raise everywhere, not here only
                 runs, error = [], f'{type(err).__name__}: {err}'
             shared = (runs, self._best, self._least, self.stage_summary.get('local'), error)
-        if self._num_colors > 1:
+        if self._n_copies > 1:
             # only the first model copy makes the local runs: the others' models hold the
             # state of other samples (maneuver warm starts, trim branches), from which the same
             # run could take another path. They receive its results and case count.
-            shared = self._problem_comm.bcast(
+            shared = self._whole_comm.bcast(
                 (shared, self.iter_count, [c.get('start') for c in starts])
-                if self._color == 0
+                if self._copy_index == 0
                 else None,
                 root=0,
             )
@@ -327,10 +327,10 @@ class GlobalSearchDriver(StagedDriver):
             self._note('final', chosen[2])
         final = self.stage_summary['final']
         final['feasible'] = bool(ok and final['max_violation'] <= tol)
-        if self._num_colors > 1:
+        if self._n_copies > 1:
             # the other copies' models hold other maneuver warm starts: the first copy's
             # evaluation (the recorded one) is the run's
-            self.stage_summary['final'] = final = self._problem_comm.bcast(final, root=0)
+            self.stage_summary['final'] = final = self._whole_comm.bcast(final, root=0)
         self._stage = None
         return not final['feasible']
 

@@ -30,7 +30,8 @@ only here:
   ``OptimizerVector`` laid out over ``_cons``) and the design-variable bounds in its metadata
   (unscaled since OpenMDAO 3.44), then lets the public ``Autoscaler.setup`` recompute the scaled
   bounds (`DriverAdapter.restricted`); ScipyOptimizeDriver's check of the total jacobian for
-  zero rows and columns is its flag ``_check_jac`` (``jacobian_check``);
+  zero rows and columns is its flag ``_check_jac`` (``jacobian_check``), and the message of its
+  last run is in scipy's result, ``_scipy_optimize_result`` (``optimizer_message``);
 - an ``AnalysisDriver`` runs each sample in ``_run_sample``, keeps the sample's status in
   ``_metadata``, its name in ``_name``, its communicator and model copies in ``_problem_comm``
   and ``_num_colors`` (`SampleHooks`); and a model's vectors are ``System._outputs`` and
@@ -69,6 +70,7 @@ ASSUMED = (
     ('driver', '_designvars', 'the design variables and their unscaled bounds'),
     ('driver', '_vectors', "the driver's optimizer vectors, laid out over _cons"),
     ('driver', '_check_jac', "ScipyOptimizeDriver's flag: check the first total jacobian"),
+    ('driver', '_scipy_optimize_result', "ScipyOptimizeDriver's last scipy result (message)"),
     ('analysis driver', '_metadata', 'success and msg of the last sample'),
     ('analysis driver', '_name', 'the driver part of the recorded case names'),
     ('analysis driver', '_problem_comm', 'the communicator of the whole problem'),
@@ -99,6 +101,27 @@ def driver_constraints(driver):
         Constraint name -> metadata.
     """
     return driver._cons
+
+
+def optimizer_message(driver):
+    """
+    The message of a ScipyOptimizeDriver's last run (``Iteration limit reached``, ...), or None.
+
+    OpenMDAO 3.45 prints it and keeps scipy's ``OptimizeResult`` in a private attribute only.
+
+    Parameters
+    ----------
+    driver : om.ScipyOptimizeDriver
+        The driver, after a run.
+
+    Returns
+    -------
+    str or None
+        scipy's message; None before a run, or when the run ended in an exception.
+    """
+    result = getattr(driver, '_scipy_optimize_result', None)
+    message = getattr(result, 'message', None)
+    return None if message is None else str(message)
 
 
 def assumption_error(owner, attribute, why):

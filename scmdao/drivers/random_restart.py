@@ -188,7 +188,7 @@ class RandomRestartDriver(StagedDriver):
         rng = np.random.default_rng(self.options['seed'])
         mask = self._search_mask()
         hook = self.options['sample_hook']
-        batch_size = max(self.options['search_batch'], self._num_colors)
+        batch_size = max(self.options['search_batch'], self._n_copies)
         n_max = self.options['max_samples']
         base = self.iter_count
         done, failures, xf, kf, last = 0, 0, None, None, None

@@ -26,7 +26,7 @@ import openmdao.api as om
 from openmdao.utils.mpi import MPI
 
 from scmdao.core.violation import ViolationTable
-from scmdao.drivers.openmdao_adapter import FailureRecording
+from scmdao.drivers.openmdao_adapter import FailureRecording, optimizer_message
 
 
 class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
@@ -60,9 +60,9 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         super().__init__(**kwargs)
         self.stage_summary = {}
         self._stage = None
-        self._problem_comm = None
-        self._color = 0
-        self._num_colors = 1
+        self._whole_comm = None
+        self._copy_index = 0
+        self._n_copies = 1
         self._record_here = True
         self._recorders = []
         self._violation_table = None
@@ -130,7 +130,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
     @property
     def model_copies(self):
         """The number of model copies the sampling stages spread their samples over."""
-        return self._num_colors
+        return self._n_copies
 
     def model_comm(self, comm):
         """
@@ -146,8 +146,8 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         MPI.Comm or FakeComm or None
             This process's model copy's.
         """
-        self._problem_comm = comm
-        self._color, self._num_colors = 0, 1
+        self._whole_comm = comm
+        self._copy_index, self._n_copies = 0, 1
         if not (MPI and self.options['run_parallel']) or comm.size == 1:
             return comm
         ppm = self.options['procs_per_model']
@@ -156,11 +156,11 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
                 f'{self.msginfo}: {comm.size} MPI processes cannot be split into model copies '
                 f'of procs_per_model = {ppm}; use a multiple of {ppm} processes'
             )
-        self._num_colors = comm.size // ppm
-        self._color = comm.rank % self._num_colors
+        self._n_copies = comm.size // ppm
+        self._copy_index = comm.rank % self._n_copies
         for recorder in self._recorders:
             self._record_on_this_process(recorder)
-        return comm.Split(self._color)
+        return comm.Split(self._copy_index)
 
     def add_recorder(self, recorder):
         """
@@ -176,9 +176,9 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._record_on_this_process(recorder)
 
     def _record_on_this_process(self, recorder):
-        if MPI and self._num_colors > 1:
+        if MPI and self._n_copies > 1:
             # the first rank of every model copy records (ranks 0 .. copies - 1, one per color)
-            recorder.record_on_process = self._problem_comm.rank < self._num_colors
+            recorder.record_on_process = self._whole_comm.rank < self._n_copies
 
     def record_iteration(self):
         """Record the current case, unless another model copy records this one."""
@@ -187,10 +187,10 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
 
     def _copies(self, value):
         """Gather ``value`` from every model copy (a list indexed by color)."""
-        if self._num_colors == 1:
+        if self._n_copies == 1:
             return [value]
-        every = self._problem_comm.allgather((self._color, value))
-        out = [None] * self._num_colors
+        every = self._whole_comm.allgather((self._copy_index, value))
+        out = [None] * self._n_copies
         for color, v in every:
             out[color] = v
         return out
@@ -221,7 +221,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         True if it ran.
         """
         if self._stage not in self.SPREAD_STAGES:
-            self._record_here = self._color == 0
+            self._record_here = self._copy_index == 0
         self._set_normalized(x)
         with self.case_prefix(prefix or self._stage):
             ok = self.recorded_evaluation()
@@ -256,7 +256,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         """
         mine, last = [], None
         for b, xs in enumerate(points):
-            if b % self._num_colors != self._color:
+            if b % self._n_copies != self._copy_index:
                 continue
             # every sample has its own case number, whichever model copy evaluates it
             self.iter_count = iter0 + b
@@ -265,7 +265,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
                 ran = self._evaluate(xs)
                 row = (k0 + b, ran, judge() if ran else None, xs, None)
             except Exception as err:
-                if self._num_colors == 1:
+                if self._n_copies == 1:
                     raise
                 # the other copies wait in the gather below: raise everywhere, not here only
                 row = (k0 + b, False, None, xs, f'{type(err).__name__}: {err}')
@@ -367,7 +367,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         without a failure.
         """
         self._enter(stage)
-        self._record_here = self._color == 0
+        self._record_here = self._copy_index == 0
         bounds = None
         if box is not None:
             lo = self._lo + box[0] * (self._hi - self._lo)
@@ -392,8 +392,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
             except om.AnalysisError as err:
                 failed, error = True, str(err)
         row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
-        result = getattr(self, '_scipy_optimize_result', None)
-        message = None if error is not None or result is None else getattr(result, 'message', None)
+        message = None if error is not None else optimizer_message(self)
         row.update({'success': not failed, 'error': error, 'message': message})
         return not failed
 

@@ -236,6 +236,15 @@ class Maneuver(om.ExplicitComponent):
                 partials['maneuver_time', n] = 0.0
             return
         if self.result is None or self._values(inputs) != self._solved_at:
-            self.compute(inputs, self._outputs)
+            # solve at these inputs for the sensitivities; the model's outputs stay as they are
+            self.compute(inputs, _Discarded())
         for n in _INPUTS:
             partials['maneuver_time', n] = self.result.sensitivity[n]
+
+
+class _Discarded(dict):
+    """Outputs of a solve made for its sensitivities only: what is written is kept aside."""
+
+    def set_val(self, val):
+        """Set every output (kept aside)."""
+        self['*'] = val

@@ -204,3 +204,58 @@ def test_adapter_hooks_are_called(tmp_path):
     _problem(tmp_path, driver=d)
     _check('comm' in calls, Driver, '_setup_comm')
     _check(d._get_name() == 'Named', Driver, '_get_name')
+
+
+def test_the_optimizer_message_of_the_last_run(tmp_path):
+    from scmdao.drivers.openmdao_adapter import optimizer_message
+
+    p = _problem(tmp_path)
+    _check(optimizer_message(p.driver) is None, 'driver', '_scipy_optimize_result', 'before a run')
+    p.driver.options['maxiter'] = 1
+    p.run_driver()
+    message = optimizer_message(p.driver)
+    _check('Iteration limit' in (message or ''), 'driver', '_scipy_optimize_result', message)
+
+
+def _openmdao_private_names(tmp_path):
+    """Every ``_name`` of OpenMDAO's classes, and of set-up and run instances of them."""
+    from openmdao.core.component import Component
+    from openmdao.core.system import System
+    from openmdao.recorders.case_recorder import CaseRecorder
+    from openmdao.solvers.solver import Solver
+
+    p = _problem(tmp_path)
+    p.run_driver()
+    m = om.Problem(reports=False)
+    m.model.add_subsystem('c', om.ExecComp('y = 2 * x'), promotes=['*'])
+    m.driver = om.AnalysisDriver(samples=[{'x': {'val': 1.0}}])
+    m.setup()
+    m.run_driver()
+    holders = [Driver, System, Component, om.ExplicitComponent, om.ImplicitComponent, om.Group]
+    holders += [om.Problem, om.ScipyOptimizeDriver, om.AnalysisDriver, Solver, CaseRecorder]
+    holders += [om.SqliteRecorder, p, p.driver, p.model, m.driver, m.model.c]
+    names = set()
+    for h in holders:
+        names |= {n for n in (*dir(h), *vars(h)) if n.startswith('_') and not n.startswith('__')}
+    return names
+
+
+def test_no_openmdao_private_attribute_outside_the_adapter(tmp_path):
+    # every attribute access in the package whose name is a private name of OpenMDAO's classes
+    # or instances is the adapter's (scmdao's own attributes use names OpenMDAO does not)
+    import ast
+    from pathlib import Path
+
+    import scmdao
+
+    private = _openmdao_private_names(tmp_path)
+    assert {'_cons', '_problem', '_var_rel2meta', '_outputs'} <= private  # the scan sees them
+    root = Path(scmdao.__file__).parent
+    hits = []
+    for f in sorted(root.rglob('*.py')):
+        if f.name == 'openmdao_adapter.py':
+            continue
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.Attribute) and node.attr in private:
+                hits.append(f'{f.relative_to(root)}:{node.lineno} {ast.unparse(node)}')
+    assert not hits, 'OpenMDAO private attributes outside the adapter:\n' + '\n'.join(hits)
