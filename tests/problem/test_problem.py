@@ -85,7 +85,6 @@ def test_a1_optimum_trim_matches_standalone(a1_study):
     assert s['performance']['range_m'] == pytest.approx(ref['range_m'], rel=1e-9)
 
 
-@pytest.mark.integration
 def test_b_relaxed_check_totals_with_the_maneuver():
     """The assembled model with the turning trim and the maneuver constraint (SPEC 8)."""
     prob = build_problem(load_case('cases/b_relaxed.toml'), driver=False)
