@@ -23,7 +23,10 @@ A constraint is *configurational* where it applies to the vehicle or the level t
 which the first stage of the RandomRestart search leaves out.
 
 Adding a configurational constraint is one `Quantity` in `CONFIGURATIONAL` and its expression
-in `scmdao.trim.constraints.EXPRESSIONS` (docs/tutorial.md shows it).
+in `scmdao.trim.constraints.EXPRESSIONS` (docs/tutorial.md shows it). The maneuver's own path
+constraints are the `MANEUVER_LIMITS` entries, with their expressions in
+`scmdao.maneuver.path.EXPRESSIONS` and their bounds from the `ManeuverLimits` field each names
+(``limit``, in the form ``limit_form``).
 """
 
 import math
@@ -40,6 +43,10 @@ CONTEXTS = (VEHICLE, LEVEL_TRIM, TURN_TRIM, TRIM_SOLVE, MANEUVER_PATH)
 TRIMS = (LEVEL_TRIM, TURN_TRIM)
 #: The conditions whose constraints are operational rather than configurational.
 OPERATIONAL_CONDITIONS = (TURN_TRIM, 'maneuver')
+
+#: How a limit value L bounds a maneuver path quantity (`Quantity.limit_form`): ``band``,
+#: -L <= value <= L; ``square``, value <= L^2 with the reference L^2 (the value is a square).
+LIMIT_FORMS = ('band', 'square')
 
 
 @dataclass(frozen=True)
@@ -82,6 +89,9 @@ class Quantity:
         SPEC symbol.
     nlp_lower, nlp_upper : float, tuple or None
         Bounds in the standalone trim NLP where they differ from the study's.
+    limit_form : str
+        How the value L of the `ManeuverLimits` field ``limit`` bounds a maneuver quantity
+        (`LIMIT_FORMS`); empty where the bounds are ``lower`` and ``upper``.
     """
 
     name: str
@@ -101,6 +111,7 @@ class Quantity:
     symbol: str = ''
     nlp_lower: float | tuple | None = None
     nlp_upper: float | tuple | None = None
+    limit_form: str = ''
 
     def __post_init__(self):
         if not set(self.applies) <= set(CONTEXTS):
@@ -112,6 +123,8 @@ class Quantity:
             raise ValueError(f'{self.name}: {len(self.elements)} elements for shape {self.shape}')
         if not self.limit:
             object.__setattr__(self, 'limit', self.name)
+        if self.limit_form and self.limit_form not in LIMIT_FORMS:
+            raise ValueError(f'{self.name}: limit_form {self.limit_form!r} not in {LIMIT_FORMS}')
 
     def _numbered(self):
         return tuple(f'{self.name}_{k + 1}' for k in range(self.shape))
@@ -334,6 +347,54 @@ CONFIGURATIONAL = [
         limit='planing_depth_ratio',
     ),
 ]
+
+_PATH = frozenset({MANEUVER_PATH})
+
+#: The maneuver's own path constraints (SPEC section 7), after the configurational ones on the
+#: path, with their expressions in `scmdao.maneuver.path.EXPRESSIONS` (same names) and their
+#: bounds from the `ManeuverLimits` field ``limit``.
+MANEUVER_LIMITS = (
+    Quantity(
+        'incidence',
+        'rad',
+        'body incidence at the nose, atan(w / u)',
+        ref=0.01,
+        applies=_PATH,
+        component='maneuver',
+        limit='max_incidence',
+        limit_form='band',
+    ),
+    Quantity(
+        'sideslip',
+        'rad',
+        'body sideslip at the nose, atan(v / u)',
+        ref=0.01,
+        applies=_PATH,
+        component='maneuver',
+        limit='max_incidence',
+        limit_form='band',
+    ),
+    Quantity(
+        'speed_change',
+        None,
+        'relative speed change |v| / V - 1',
+        ref=0.01,
+        applies=_PATH,
+        component='maneuver',
+        limit='speed_band',
+        limit_form='band',
+    ),
+    Quantity(
+        'memory_rotation_squared',
+        'rad**2',
+        'square of the rotation of the body axis over the memory time of the afterbody '
+        'section, (q^2 + r^2) (x_a / |v|)^2',
+        applies=_PATH,
+        component='maneuver',
+        limit='max_memory_rotation',
+        limit_form='square',
+    ),
+)
 
 #: Further outputs of the trims (reported, not constrained).
 TRIM_OUTPUTS = (

@@ -66,8 +66,6 @@ def path_constraints(limits):
         relative speed change and the (squared) rotation of the body axis over the cavity
         memory time of the afterbody.
     """
-    inc = limits.max_incidence
-    band = limits.speed_band
     # the configurational constraints of the registry that apply along the path, then the
     # maneuver's own limits
     rows = [
@@ -83,45 +81,13 @@ def path_constraints(limits):
         for q in registry.applying(registry.CONFIGURATIONAL, registry.MANEUVER_PATH)
         for k, element in enumerate(q.elements)
     ]
-    rows += [
-        PathConstraint(
-            'incidence',
-            'rad',
-            0.01,
-            -inc,
-            inc,
-            'body incidence at the nose, atan(w / u)',
-            'max_incidence',
-        ),
-        PathConstraint(
-            'sideslip',
-            'rad',
-            0.01,
-            -inc,
-            inc,
-            'body sideslip at the nose, atan(v / u)',
-            'max_incidence',
-        ),
-        PathConstraint(
-            'speed_change',
-            '-',
-            0.01,
-            -band,
-            band,
-            'relative speed change |v| / V - 1',
-            'speed_band',
-        ),
-        PathConstraint(
-            'memory_rotation_squared',
-            'rad^2',
-            limits.max_memory_rotation**2,
-            -np.inf,
-            limits.max_memory_rotation**2,
-            'square of the rotation of the body axis over the memory time of the afterbody '
-            'section, (q^2 + r^2) (x_a / |v|)^2',
-            'max_memory_rotation',
-        ),
-    ]
+    for q in registry.applying(registry.MANEUVER_LIMITS, registry.MANEUVER_PATH):
+        bound = getattr(limits, q.limit)
+        if q.limit_form == 'band':
+            ref, lower, upper = q.scale, -bound, bound
+        else:  # 'square'
+            ref, lower, upper = bound**2, -np.inf, bound**2
+        rows.append(PathConstraint(q.name, q.units or '-', ref, lower, upper, q.desc, q.limit))
     return tuple(rows)
 
 
@@ -154,13 +120,25 @@ def path_values(vehicle, state, speed, limits):
     configurational = constraint_values(vehicle, ld, registry.MANEUVER_PATH, limits)
     shapes = {q.name: q.shape for q in registry.CONFIGURATIONAL}
     values = [v for n, value in configurational.items() for v in as_list(value, shapes[n])]
+    own = {'u': u, 'v': v, 'w': w, 'q': q, 'r': r, 'tau_a_sq': tau_a_sq, 'speed': speed}
     values += [
-        bk.atan2(w, u),
-        bk.atan2(v, u),
-        bk.sqrt(u * u + v * v + w * w) / speed - 1.0,
-        (q * q + r * r) * tau_a_sq,
+        EXPRESSIONS[c.name](own)
+        for c in registry.applying(registry.MANEUVER_LIMITS, registry.MANEUVER_PATH)
     ]
     return values, ld['planing_depth']
+
+
+#: The maneuver's own path quantities (`registry.MANEUVER_LIMITS`, same names) as functions of
+#: the body velocities u, v, w (m/s), rates q, r (rad/s), the afterbody's squared memory time
+#: tau_a_sq (s^2) and the design speed (m/s).
+EXPRESSIONS = {
+    'incidence': lambda s: bk.atan2(s['w'], s['u']),
+    'sideslip': lambda s: bk.atan2(s['v'], s['u']),
+    'speed_change': lambda s: (
+        bk.sqrt(s['u'] * s['u'] + s['v'] * s['v'] + s['w'] * s['w']) / s['speed'] - 1.0
+    ),
+    'memory_rotation_squared': lambda s: (s['q'] * s['q'] + s['r'] * s['r']) * s['tau_a_sq'],
+}
 
 
 def margins(constraints, values):

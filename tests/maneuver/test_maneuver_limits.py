@@ -110,3 +110,24 @@ def test_path_rows_and_bounds_scaled_together():
     assert {c.name for c in rows} >= {'incidence', 'sideslip', 'speed_change'}
     inc = [c for c in rows if c.name == 'incidence'][0]
     assert inc.upper == LIM.max_incidence
+
+
+def test_the_maneuver_limits_come_from_the_registry():
+    # every maneuver-only row is a registry entry, with its expression, and its bound is the
+    # ManeuverLimits field the entry names, in the entry's form
+    from scmdao.config import registry
+    from scmdao.maneuver.path import EXPRESSIONS
+
+    limits = replace(
+        DEFAULT_MANEUVER_LIMITS, max_incidence=0.02, speed_band=0.07, max_memory_rotation=0.004
+    )
+    rows = {c.name: c for c in path_constraints(limits)}
+    own = registry.MANEUVER_LIMITS
+    assert [q.name for q in own] == list(EXPRESSIONS) == list(rows)[-len(own) :]
+    assert (rows['incidence'].lower, rows['incidence'].upper) == (-0.02, 0.02)
+    assert (rows['sideslip'].lower, rows['sideslip'].upper) == (-0.02, 0.02)
+    assert (rows['speed_change'].lower, rows['speed_change'].upper) == (-0.07, 0.07)
+    m = rows['memory_rotation_squared']
+    assert (m.lower, m.upper, m.ref) == (-np.inf, 0.004**2, 0.004**2)
+    with pytest.raises(ValueError, match='limit_form'):
+        registry.Quantity('x', None, 'x', limit_form='cube')
