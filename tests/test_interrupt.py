@@ -28,7 +28,9 @@ A1 = 'cases/a1_reduced.toml'
 # Runs the CLI with the driver's recorder patched: after the AT-th recorded case (or as the
 # SOLVE_AT-th maneuver solve starts) the process sends itself SIGNAL (a deterministic point for
 # the signal), and each record sleeps SLEEP s (a run long enough to be caught by another).
-HOOK = """
+MARK = 'scmdao-test: a maneuver solve starts'
+HOOK = f"""
+MARK = {MARK!r}
 import os, signal, sys, time
 from openmdao.recorders.sqlite_recorder import SqliteRecorder
 orig = SqliteRecorder.record_iteration_driver
@@ -49,6 +51,8 @@ def solve_hooked(self, *a, **k):
     solves[0] += 1
     if solves[0] == int(os.environ.get('SOLVE_AT', '0')):
         os.kill(os.getpid(), getattr(signal, sig))
+    if solves[0] == int(os.environ.get('SOLVE_MARK', '0')):
+        print(MARK, file=sys.stderr, flush=True)  # SOLVE_MARK=n: say the n-th solve starts
     return solve(self, *a, **k)
 ManeuverNLP.solve = solve_hooked
 from scmdao.cli import main
@@ -141,23 +145,25 @@ def test_sigint_during_a_map_keeps_every_point(tmp_path):
 
 
 def test_sigint_stops_a_maneuver_solve_within_seconds(tmp_path):
-    """An external SIGINT during the cold IPOPT solves: exit 130 within seconds, no result."""
+    """An external SIGINT during the cold IPOPT solve: exit 130 within seconds, no result."""
     out = tmp_path / 'man'
-    p = subprocess.Popen(
-        [sys.executable, '-m', 'scmdao.cli', 'maneuver', 'cases/nominal.toml', '--out', out],
-        env=ENV,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    time.sleep(4.0)
-    if p.poll() is not None:
-        pytest.skip('the maneuver finished before the signal')
+    p = hooked(['maneuver', 'cases/nominal.toml', '--out', out], SOLVE_MARK=1)
+    # the signal is sent as the solve starts (the hook says so on stderr): a fixed wait missed
+    # it once the first call took 2.3 s, and the signal then came while the result was written
+    before = []
+    for line in p.stderr:
+        before.append(line)
+        if line.strip() == MARK:
+            break
+    else:
+        p.wait(timeout=60)
+        pytest.fail(f'no solve started: exit {p.returncode}, stderr {"".join(before)[-2000:]}')
     t0 = time.perf_counter()
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
     elapsed = time.perf_counter() - t0
     print(f'scmdao maneuver exited {elapsed:.2f} s after SIGINT')
+    err = ''.join(before) + err
     assert p.returncode == 130, err
     assert 'Traceback' not in err
     assert elapsed < 10.0
