@@ -146,24 +146,34 @@ def test_sigint_during_a_map_keeps_every_point(tmp_path):
 
 def test_sigint_stops_a_maneuver_solve_within_seconds(tmp_path):
     """An external SIGINT during the cold IPOPT solve: exit 130 within seconds, no result."""
+    import threading
+
     out = tmp_path / 'man'
     p = hooked(['maneuver', 'cases/nominal.toml', '--out', out], SOLVE_MARK=1)
     # the signal is sent as the solve starts (the hook says so on stderr): a fixed wait missed
     # it once the first call took 2.3 s, and the signal then came while the result was written
-    before = []
-    for line in p.stderr:
-        before.append(line)
-        if line.strip() == MARK:
-            break
-    else:
+    lines, started = [], threading.Event()
+
+    def read():  # all of stderr, in a thread, so that the wait for the mark has a deadline
+        for line in p.stderr:
+            lines.append(line)
+            if MARK in line:
+                started.set()
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    if not started.wait(timeout=120):
+        p.kill()
         p.wait(timeout=60)
-        pytest.fail(f'no solve started: exit {p.returncode}, stderr {"".join(before)[-2000:]}')
+        pytest.fail(f'no solve started: exit {p.returncode}, stderr {"".join(lines)[-2000:]}')
     t0 = time.perf_counter()
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
+    p.stdout.read()  # stdout is small; read to its end so the process is never blocked on it
+    p.wait(timeout=60)
     elapsed = time.perf_counter() - t0
+    reader.join(timeout=60)
+    err = ''.join(lines)
     print(f'scmdao maneuver exited {elapsed:.2f} s after SIGINT')
-    err = ''.join(before) + err
     assert p.returncode == 130, err
     assert 'Traceback' not in err
     assert elapsed < 10.0

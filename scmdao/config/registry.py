@@ -523,6 +523,8 @@ def register(quantity):
     """
     if quantity.name in by_name(CONFIGURATIONAL):
         raise ValueError(f'a configurational constraint {quantity.name!r} exists already')
+    if quantity.name in by_name(MANEUVER_LIMITS):
+        raise ValueError(f'{quantity.name!r} is a path limit of the maneuver already')
     CONFIGURATIONAL.append(quantity)
 
     def remove():

@@ -56,7 +56,8 @@ class CasadiExplicitComponent(om.ExplicitComponent):
 
     def _io_meta(self, iotype):
         meta = self.get_io_metadata(iotypes=iotype, metadata_keys=['shape'], return_rel_names=True)
-        return [(n, int(np.prod(m['shape']))) for n, m in meta.items()]
+        # discrete variables have no shape and no partials
+        return [(n, int(np.prod(m['shape']))) for n, m in meta.items() if not m['discrete']]
 
     def setup_partials(self):
         """Build the CasADi functions and declare the nonzero partials."""

@@ -117,7 +117,9 @@ def optimizer_message(driver):
     Returns
     -------
     str or None
-        scipy's message; None before a run, or when the run ended in an exception.
+        scipy's message; None before a run. After a run that ended in an exception it is the
+        message of the run before (OpenMDAO sets it on a normal return only): the caller knows
+        of the exception and does not ask.
     """
     result = getattr(driver, '_scipy_optimize_result', None)
     message = getattr(result, 'message', None)

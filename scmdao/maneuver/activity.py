@@ -103,7 +103,8 @@ def limit_activity(layout, limits, constraints, path_rows, result):
             'units': cons[0].units,
             'multiplier': float(np.abs(lam_g[rows[near]]).max()) if near.any() else 0.0,
         }
-    rot = out['max_memory_rotation']  # the row is the square of the documented quantity
-    rot['limit'], rot['extreme'] = np.sqrt(rot['limit']), np.sqrt(max(rot['extreme'], 0.0))
-    rot['units'] = 'rad'
+        if all(c.squared for c in cons):  # the rows are squares of the documented quantity
+            row = out[name]
+            row['limit'], row['extreme'] = np.sqrt(row['limit']), np.sqrt(max(row['extreme'], 0))
+            row['units'] = cons[0].units.removesuffix('**2')
     return out

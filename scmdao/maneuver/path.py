@@ -39,6 +39,9 @@ class PathConstraint:
     limit : str
         The documented limit it enforces (a field of `ManeuverLimits`, or the name of an
         S22/S23 condition), the key of `ManeuverNLP.limit_activity`.
+    squared : bool
+        The row is the square of the documented quantity (``limit_form = 'square'``): the
+        reports give its square root, in units without the ``**2``.
     """
 
     name: str
@@ -48,6 +51,7 @@ class PathConstraint:
     upper: float
     desc: str
     limit: str
+    squared: bool = False
 
 
 def path_constraints(limits):
@@ -85,9 +89,14 @@ def path_constraints(limits):
         bound = getattr(limits, q.limit)
         if q.limit_form == 'band':
             ref, lower, upper = q.scale, -bound, bound
-        else:  # 'square'
+        elif q.limit_form == 'square':
             ref, lower, upper = bound**2, -np.inf, bound**2
-        rows.append(PathConstraint(q.name, q.units or '-', ref, lower, upper, q.desc, q.limit))
+        else:
+            raise ValueError(f'{q.name}: a maneuver limit needs a limit_form, one of band, square')
+        squared = q.limit_form == 'square'
+        rows.append(
+            PathConstraint(q.name, q.units or '-', ref, lower, upper, q.desc, q.limit, squared)
+        )
     return tuple(rows)
 
 
@@ -155,20 +164,21 @@ def margins(constraints, values):
     Returns
     -------
     dict
-        ``fin_immersion`` (4, n_points), then one entry per other row by its name; the squared
-        memory rotation is reported as ``memory_rotation`` (rad).
+        ``fin_immersion`` (4, n_points), then one entry per other row by its name; a squared
+        row (``memory_rotation_squared``) is reported as its square root, without ``_squared``
+        (``memory_rotation``, rad).
     """
     v = np.asarray(values, dtype=float)
     names = [c.name for c in constraints]
     fins = [i for i, n in enumerate(names) if n.startswith('fin_immersion_')]
     out = {'fin_immersion': v[fins]}
-    for i, n in enumerate(names):
+    for i, c in enumerate(constraints):
         if i in fins:
             continue
-        if n == 'memory_rotation_squared':
-            out['memory_rotation'] = np.sqrt(np.maximum(v[i], 0.0))
+        if c.squared:
+            out[c.name.removesuffix('_squared')] = np.sqrt(np.maximum(v[i], 0.0))
         else:
-            out[n] = v[i]
+            out[c.name] = v[i]
     return out
 
 

@@ -22,7 +22,7 @@ def main(out, batch):
     p.cleanup()
     if MPI is None or MPI.COMM_WORLD.rank == 0:
         x, y = float(p.get_val('x')[0]), float(p.get_val('y')[0])
-        print(json.dumps({'x': x, 'y': y, 'copies': d._n_copies, 'stages': d.stage_summary}))
+        print(json.dumps({'x': x, 'y': y, 'copies': d.model_copies, 'stages': d.stage_summary}))
 
 
 if __name__ == '__main__':

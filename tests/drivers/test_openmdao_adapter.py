@@ -234,6 +234,7 @@ def _openmdao_private_names(tmp_path):
     holders = [Driver, System, Component, om.ExplicitComponent, om.ImplicitComponent, om.Group]
     holders += [om.Problem, om.ScipyOptimizeDriver, om.AnalysisDriver, Solver, CaseRecorder]
     holders += [om.SqliteRecorder, p, p.driver, p.model, m.driver, m.model.c]
+    holders += [p.model.nonlinear_solver, p.driver._rec_mgr._recorders[0], p.model._outputs]
     names = set()
     for h in holders:
         names |= {n for n in (*dir(h), *vars(h)) if n.startswith('_') and not n.startswith('__')}
@@ -241,8 +242,11 @@ def _openmdao_private_names(tmp_path):
 
 
 def test_no_openmdao_private_attribute_outside_the_adapter(tmp_path):
-    # every attribute access in the package whose name is a private name of OpenMDAO's classes
-    # or instances is the adapter's (scmdao's own attributes use names OpenMDAO does not)
+    # every attribute access (obj._name) in the package whose name is a private name of
+    # OpenMDAO's main classes or of set-up instances of them (drivers, systems, solvers,
+    # recorders, vectors) is the adapter's; scmdao's own attributes use names OpenMDAO does not.
+    # Not seen by this scan: names in strings (getattr), and overridden private hooks, which
+    # the adapter's ASSUMED table lists
     import ast
     from pathlib import Path
 

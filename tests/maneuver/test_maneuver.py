@@ -220,3 +220,24 @@ def test_the_study_level_trim_starts_the_maneuver_where_the_default_starts_miss(
     # (the maneuver's start trim is its own, an unknown of its NLP, started from that trim)
     r = maneuver(design, intervals=10, level_guess=z)
     assert r.success and r.trim_residual_norm[0] < 1e-8 and r.path_violation < 1e-6
+
+
+def test_partials_at_inputs_not_computed_solve_there_and_leave_the_outputs():
+    # compute_partials at inputs whose compute did not run (check_partials' base point after a
+    # perturbation) solves there for the sensitivities, and leaves the model's outputs alone
+    from scmdao.maneuver.maneuver_comp import _INPUTS
+
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem('m', Maneuver(intervals=10), promotes=['*'])
+    prob.setup()
+    prob.run_model()
+    comp, t_nominal = prob.model.m, float(prob.get_val('maneuver_time')[0])
+    other = {n: np.array([float(prob.get_val(n)[0])]) for n in _INPUTS}
+    other['speed'] = other['speed'] * 1.02
+    partials = {}
+    comp.compute_partials(other, partials)
+    direct = maneuver({n: v[0] for n, v in other.items()}, intervals=10)
+    for n in _INPUTS:
+        assert partials['maneuver_time', n] == pytest.approx(direct.sensitivity[n], rel=1e-6), n
+    assert comp.result.time == pytest.approx(direct.time, rel=1e-8)
+    assert float(prob.get_val('maneuver_time')[0]) == t_nominal  # the outputs stay as they were
