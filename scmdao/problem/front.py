@@ -61,12 +61,13 @@ def parse_tmax(text):
     return [lo + (hi - lo) * i / (k - 1) for i in range(k)]
 
 
-def _point(case, tmax, start, driver=None):
+def _point(case, tmax, start, direction, driver=None):
     point = copy.deepcopy(case)
     point.sweep = None
     point.maneuver['max_time'] = tmax
     point.design = dict(start)
-    point.name = f'{case.name}_tmax_{tmax:g}'
+    # one problem name per run (OpenMDAO warns of a name used twice in a process)
+    point.name = f'{case.name}_tmax_{tmax:g}_{direction}'
     if driver is not None:
         point.driver = driver
     return point
@@ -134,7 +135,7 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
         start = dict(case.design)
         for tmax in order:
             sub = out / direction / f'tmax_{tmax:g}'
-            s = run(_point(case, tmax, start), sub, quiet)
+            s = run(_point(case, tmax, start, direction), sub, quiet)
             row = _row(tmax, direction, s, sub)
             runs.append(row)
             if row['success']:
@@ -148,7 +149,7 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
             driver = {**case_options({}, options=GLOBAL_OPTIONS), **case.driver}
             driver['name'] = 'GlobalSearch'
             sub = out / 'global' / f'tmax_{r["max_time_s"]:g}'
-            s = run(_point(case, r['max_time_s'], case.design, driver), sub, quiet)
+            s = run(_point(case, r['max_time_s'], case.design, 'global', driver), sub, quiet)
             runs.append(_row(r['max_time_s'], 'global', s, sub))
         rows = _best(values, runs)
     (out / 'front.json').write_text(json.dumps({'front': rows, 'runs': runs}, indent=2))

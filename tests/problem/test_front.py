@@ -41,12 +41,13 @@ class Synthetic:
     """
 
     def __init__(self):
-        self.calls = []
+        self.calls, self.names = [], []
 
     def __call__(self, case, out, quiet):
         tmax = case.maneuver['max_time']
         driver = case.driver['name']
         self.calls.append((tmax, dict(case.design), driver))
+        self.names.append(case.name)
         out.mkdir(parents=True, exist_ok=True)
         if driver == 'GlobalSearch':
             ok, t = tmax >= 3.15, 3.1
@@ -100,6 +101,8 @@ def test_global_search_fallback_fills_a_limit_continuation_missed(tmp_path):
     r = rows[0]
     assert r['success'] and r['found_by']['direction'] == 'global'
     assert r['maneuver_time_s'] == 3.1 and r['range_m'] == pytest.approx(1578.5 - 40.0 * 0.7)
+    # every run has a problem name of its own (OpenMDAO warns of a name used twice)
+    assert len(set(fake.names)) == len(fake.names) == 5, fake.names
     # without the fallback the same limit is infeasible
     rows = run_front(
         load_case('cases/c_sweep.toml'),
