@@ -43,6 +43,8 @@ _DRIVER_KEYS = {
     *GLOBAL_OPTIONS,
 }
 _COMMON_KEYS = {'name', 'maxiter', 'tol', 'objective_ref'}
+#: The driver-table keys every driver takes.
+COMMON_DRIVER_KEYS = frozenset(_COMMON_KEYS)
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
 

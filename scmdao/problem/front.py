@@ -24,6 +24,7 @@ from pathlib import Path
 
 from scmdao.core.errors import InputError, writable_dir
 from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
+from scmdao.problem.case import COMMON_DRIVER_KEYS
 
 #: The two continuation directions, in the order they run.
 DIRECTIONS = ('tightening', 'loosening')
@@ -145,8 +146,14 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
         for r in rows:
             if r['success']:
                 continue
-            # GlobalSearch's defaults where the case's driver table does not set the key
-            driver = {**case_options({}, options=GLOBAL_OPTIONS), **case.driver}
+            # GlobalSearch's defaults where the case's driver table does not set the key; of
+            # that table only what GlobalSearch takes (a RandomRestart table's radius is not)
+            kept = {
+                k: v
+                for k, v in case.driver.items()
+                if k in GLOBAL_OPTIONS or k in COMMON_DRIVER_KEYS
+            }
+            driver = {**case_options({}, options=GLOBAL_OPTIONS), **kept}
             driver['name'] = 'GlobalSearch'
             sub = out / 'global' / f'tmax_{r["max_time_s"]:g}'
             s = run(_point(case, r['max_time_s'], case.design, 'global', driver), sub, quiet)

@@ -14,7 +14,7 @@ import pytest  # noqa: E402
 
 from scmdao.cli import main  # noqa: E402
 from scmdao.core.errors import InputError  # noqa: E402
-from scmdao.problem.case import load_case  # noqa: E402
+from scmdao.problem.case import check_case, load_case  # noqa: E402
 from scmdao.problem.front import parse_tmax, run_front  # noqa: E402
 
 
@@ -46,6 +46,7 @@ class Synthetic:
     def __call__(self, case, out, quiet):
         tmax = case.maneuver['max_time']
         driver = case.driver['name']
+        check_case(case)  # what run_study checks first: the point is a valid case
         self.calls.append((tmax, dict(case.design), driver))
         self.names.append(case.name)
         out.mkdir(parents=True, exist_ok=True)
