@@ -8,79 +8,23 @@ them runs an optimization: everything is checked before a model is built. The ou
 recorder cases use the recorder of one real A1 run, the session's (tests/conftest.py).
 """
 
-import contextlib
-import io
 import json
-import logging
 import os
 import shutil
 import sqlite3
-import subprocess
-import sys
-import traceback
-import warnings
 from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
 import pytest
 
-from scmdao.cli import main as cli_main
 from scmdao.core.recording import write_identity
 from scmdao.problem.case import CaseError, case_from_dict, check_case, load_case
+from tests.cli import run_here as cli
+from tests.cli import run_process as cli_process
 
-ENV = dict(os.environ, OPENMDAO_REPORTS='0')
 A1 = 'cases/a1_reduced.toml'
 ROOT = os.geteuid() == 0
-
-
-def cli_process(*args, cwd=None):
-    """``python -m scmdao.cli ARGS`` in a process of its own."""
-    return subprocess.run(
-        [sys.executable, '-m', 'scmdao.cli', *map(str, args)],
-        env=ENV,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=cwd,
-    )
-
-
-def cli(*args, cwd=None):
-    """
-    ``scmdao ARGS`` in the test process: exit status, stdout and stderr as a process would give.
-
-    What a process would also print is put on stderr: an exception that escapes ``main`` (a
-    traceback, status 1, as Python prints it), every warning and every log record (pytest would
-    otherwise collect them), so that ``assert_refused`` fails on them as on a subprocess.
-    """
-    out, err = io.StringIO(), io.StringIO()
-    handler = logging.StreamHandler(err)
-    root = logging.getLogger()
-    root.addHandler(handler)
-    try:
-        with (
-            contextlib.chdir(cwd or os.getcwd()),
-            contextlib.redirect_stdout(out),
-            contextlib.redirect_stderr(err),
-            warnings.catch_warnings(record=True) as caught,
-        ):
-            warnings.simplefilter('always')
-            try:
-                code = cli_main([str(a) for a in args])
-            except SystemExit as stop:
-                code = stop.code
-                if code is not None and not isinstance(code, int):
-                    print(code, file=sys.stderr)
-                    code = 1
-            except Exception:
-                traceback.print_exc()
-                code = 1
-            for w in caught:
-                print(warnings.formatwarning(w.message, w.category, w.filename, w.lineno), end='')
-    finally:
-        root.removeHandler(handler)
-    return subprocess.CompletedProcess(list(args), code or 0, out.getvalue(), err.getvalue())
 
 
 def assert_refused(proc, words):

@@ -4,25 +4,20 @@ SIGINT and SIGTERM stop a run within seconds, keep every recorded case and say s
 Two runs into one directory: the second is refused, naming the first, and the first completes.
 """
 
-import contextlib
-import io
 import json
-import os
 import shutil
 import signal
 import subprocess
 import sys
 import time
-from types import SimpleNamespace
 
 import openmdao.api as om
 import pytest
 
-from scmdao.cli import main
+from tests.cli import ENV, run_here, run_process
 
 pytestmark = pytest.mark.integration  # processes, signals and whole runs
 
-ENV = dict(os.environ, OPENMDAO_REPORTS='0')
 A1 = 'cases/a1_reduced.toml'
 
 # Runs the CLI with the driver's recorder patched: after the AT-th recorded case (or as the
@@ -68,31 +63,6 @@ def hooked(args, **env):
         stderr=subprocess.PIPE,
         text=True,
     )
-
-
-def run_cli(*args):
-    return subprocess.run(
-        [sys.executable, '-m', 'scmdao.cli', *map(str, args)],
-        env=ENV,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-
-
-def run_here(*args):
-    """
-    `scmdao ARGS` in this process, for the runs that no signal stops (resumes, refusals, the
-    reference map): the same entry point as ``python -m scmdao.cli``, without a new interpreter
-    and with this process's NLPs already built. Exit code, stdout and stderr, as run_cli's.
-    """
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main([str(a) for a in args])
-        except SystemExit as e:  # argparse's refusals
-            code = e.code
-    return SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 def n_cases(path):
@@ -188,7 +158,7 @@ def test_two_runs_into_one_directory(tmp_path):
         if (out / '.scmdao.lock').exists() and (out / 'cases.sql').exists():
             break
         time.sleep(0.1)
-    second = run_cli(*args)
+    second = run_process(*args, timeout=600)
     assert second.returncode == 2
     assert 'Traceback' not in second.stderr
     assert len(second.stderr.strip().splitlines()) == 1
