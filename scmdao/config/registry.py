@@ -348,51 +348,50 @@ CONFIGURATIONAL = [
     ),
 ]
 
-_PATH = frozenset({MANEUVER_PATH})
+
+def _maneuver_limit(name, units, desc, limit, limit_form, ref=1.0):
+    return Quantity(
+        name,
+        units,
+        desc,
+        ref=ref,
+        applies=frozenset({MANEUVER_PATH}),
+        component='maneuver',
+        limit=limit,
+        limit_form=limit_form,
+    )
+
 
 #: The maneuver's own path constraints (SPEC section 7), after the configurational ones on the
 #: path, with their expressions in `scmdao.maneuver.path.EXPRESSIONS` (same names) and their
 #: bounds from the `ManeuverLimits` field ``limit``.
 MANEUVER_LIMITS = (
-    Quantity(
+    _maneuver_limit(
         'incidence',
         'rad',
         'body incidence at the nose, atan(w / u)',
+        'max_incidence',
+        'band',
         ref=0.01,
-        applies=_PATH,
-        component='maneuver',
-        limit='max_incidence',
-        limit_form='band',
     ),
-    Quantity(
+    _maneuver_limit(
         'sideslip',
         'rad',
         'body sideslip at the nose, atan(v / u)',
+        'max_incidence',
+        'band',
         ref=0.01,
-        applies=_PATH,
-        component='maneuver',
-        limit='max_incidence',
-        limit_form='band',
     ),
-    Quantity(
-        'speed_change',
-        None,
-        'relative speed change |v| / V - 1',
-        ref=0.01,
-        applies=_PATH,
-        component='maneuver',
-        limit='speed_band',
-        limit_form='band',
+    _maneuver_limit(
+        'speed_change', None, 'relative speed change |v| / V - 1', 'speed_band', 'band', ref=0.01
     ),
-    Quantity(
+    _maneuver_limit(
         'memory_rotation_squared',
         'rad**2',
         'square of the rotation of the body axis over the memory time of the afterbody '
         'section, (q^2 + r^2) (x_a / |v|)^2',
-        applies=_PATH,
-        component='maneuver',
-        limit='max_memory_rotation',
-        limit_form='square',
+        'max_memory_rotation',
+        'square',
     ),
 )
 

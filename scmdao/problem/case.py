@@ -42,9 +42,8 @@ _DRIVER_KEYS = {
     *CASE_OPTIONS,
     *GLOBAL_OPTIONS,
 }
-_COMMON_KEYS = {'name', 'maxiter', 'tol', 'objective_ref'}
 #: The driver-table keys every driver takes.
-COMMON_DRIVER_KEYS = frozenset(_COMMON_KEYS)
+COMMON_DRIVER_KEYS = frozenset({'name', 'maxiter', 'tol', 'objective_ref'})
 _ENV_KEYS = set(Environment.__dataclass_fields__)
 
 
@@ -111,13 +110,13 @@ def _bounds(key, lo, hi, start=None):
 def _driver_options(name, table):
     """The options of driver ``name`` in a driver table, checked; keys of another refused."""
     options = DRIVER_OPTIONS[name]
-    foreign = sorted(k for k in set(table) - set(options) if k in _DRIVER_KEYS - _COMMON_KEYS)
+    foreign = sorted(k for k in set(table) - set(options) if k in _DRIVER_KEYS - COMMON_DRIVER_KEYS)
     if foreign:
         owners = [d for d in DRIVERS if set(foreign) <= set(DRIVER_OPTIONS[d])]
         if not owners:
             raise CaseError(
                 f'driver keys {foreign} are not options of driver.name = {name!r}; allowed: '
-                f'{sorted(_COMMON_KEYS | set(options))}'
+                f'{sorted(COMMON_DRIVER_KEYS | set(options))}'
             )
         need = ' or '.join(repr(d) for d in owners)
         raise CaseError(f'driver keys {foreign} need driver.name = {need}, not {name!r}')
