@@ -33,8 +33,55 @@ ACTIVE_MULTIPLIER = 1e-8
 REGULARIZATION = 1e-9
 
 
-def _sparse(m):
+def as_sparse(m):
+    """A CasADi matrix as a scipy CSC matrix."""
     return sp.csc_matrix(ca.DM(m).sparse())
+
+
+def held_active_set(lam_x, lam_g, lbg, ubg, lbx, ubx):
+    """
+    The rows and the variables of the linearized KKT system, with the active set held.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(rows, free)``: the equality rows and the inequality rows with a multiplier above
+        `ACTIVE_MULTIPLIER`; the variables neither fixed nor held at a bound.
+    """
+    rows = np.flatnonzero((lbg == ubg) | (np.abs(lam_g) > ACTIVE_MULTIPLIER))
+    free = np.flatnonzero((lbx < ubx) & (np.abs(lam_x) <= ACTIVE_MULTIPLIER))
+    return rows, free
+
+
+def kkt_matrix(jac, upper, rows, free):
+    """
+    The regularized KKT matrix of the held active set.
+
+    Parameters
+    ----------
+    jac : scipy.sparse matrix
+        The constraint Jacobian.
+    upper : scipy.sparse matrix
+        The upper triangle of the Hessian of the Lagrangian (nlpsol's ``nlp_hess_l``).
+    rows, free : ndarray
+        From `held_active_set`.
+
+    Returns
+    -------
+    scipy.sparse.csc_matrix
+        ``[[W_FF + r I, J_AF^T], [J_AF, -r I]]`` with r = `REGULARIZATION`.
+    """
+    w = upper + upper.T - sp.diags(upper.diagonal())
+    ja = jac[rows][:, free]
+    # IPOPT's own regularization of the KKT matrix, small: a degenerate active set (a
+    # multiplier just above the threshold on a dependent row) must not make it singular
+    return sp.bmat(
+        [
+            [w[free][:, free] + REGULARIZATION * sp.identity(free.size), ja.T],
+            [ja, -REGULARIZATION * sp.identity(rows.size)],
+        ],
+        format='csc',
+    )
 
 
 def first_order_step(jac_g, hess_lag, x, lam_x, lam_g, p, p_new, lbg, ubg, lbx, ubx):
@@ -65,24 +112,9 @@ def first_order_step(jac_g, hess_lag, x, lam_x, lam_g, p, p_new, lbg, ubg, lbx, 
     g_hi, j_hi = jac_g(x, p + t * dp)
     g_lo, j_lo = jac_g(x, p - t * dp)
     g_dp = (np.asarray(g_hi) - np.asarray(g_lo)).ravel() / (2 * t)
-    lxp_dp = (_sparse(j_hi) - _sparse(j_lo)).T @ lam_g / (2 * t)
-    _, jac = jac_g(x, p)
-    jac = _sparse(jac)
-    upper = _sparse(hess_lag(x, p, 1.0, lam_g))
-    w = upper + upper.T - sp.diags(upper.diagonal())
-    rows = np.flatnonzero((lbg == ubg) | (np.abs(lam_g) > ACTIVE_MULTIPLIER))
-    free = np.flatnonzero((lbx < ubx) & (np.abs(lam_x) <= ACTIVE_MULTIPLIER))
-    ja = jac[rows][:, free]
-    # IPOPT's own regularization of the KKT matrix, small: a degenerate active set (a
-    # multiplier just above the threshold on a dependent row) must not make it singular
-    n_f, n_a = free.size, rows.size
-    kkt = sp.bmat(
-        [
-            [w[free][:, free] + REGULARIZATION * sp.identity(n_f), ja.T],
-            [ja, -REGULARIZATION * sp.identity(n_a)],
-        ],
-        format='csc',
-    )
+    lxp_dp = (as_sparse(j_hi) - as_sparse(j_lo)).T @ lam_g / (2 * t)
+    rows, free = held_active_set(lam_x, lam_g, lbg, ubg, lbx, ubx)
+    kkt = kkt_matrix(as_sparse(jac_g(x, p)[1]), as_sparse(hess_lag(x, p, 1.0, lam_g)), rows, free)
     rhs = -np.concatenate([lxp_dp[free], g_dp[rows]])
     with np.errstate(all='ignore'):
         try:
