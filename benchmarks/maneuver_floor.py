@@ -189,9 +189,8 @@ def newton_resolve(nlp, result, p_new, label, start, max_iter=8):
     jac_g = nlp._cold.get_function('nlp_jac_g')
     hess = nlp._cold.get_function('nlp_hess_l')
     jac0 = as_sparse(jac_g(result.vector, result.parameters)[1])
-    for working, name in ((rows, 'every active row'), (None, 'an independent subset')):
-        if working is None:
-            working = independent(jac0, rows, free)
+    subsets = (('every active row', rows), ('an independent subset', independent(jac0, rows, free)))
+    for name, working in subsets:
         history = _newton(nlp, result, p_new, start, working, free, (grad, jac_g, hess), max_iter)
         print(
             f'   Newton, active set held, {label}, {name} ({working.size} rows): residual '
