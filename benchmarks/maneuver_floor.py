@@ -45,9 +45,13 @@ from contextlib import contextmanager
 import casadi as ca
 import numpy as np
 import scipy.linalg
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from warm_predictor import as_sparse, held_active_set, kkt_matrix  # the same held active set
+from warm_predictor import (  # the same held active set
+    as_sparse,
+    full_hessian,
+    held_active_set,
+    kkt_matrix,
+)
 
 from scmdao.dynamics.states import N_CONTROLS, N_STATES
 from scmdao.dynamics.vehicle import Vehicle
@@ -134,20 +138,19 @@ def iteration_floor(design):
 
 # ------------------------------------------------------------------------------------------------
 def active_rows(nlp, result):
-    """The held active set of an IPOPT solution (warm_predictor's rule) and the row values."""
-    rows, free = held_active_set(*result.multipliers, nlp._lbg, nlp._ubg, nlp._lbx, nlp._ubx)
-    g = np.asarray(nlp._cold.get_function('nlp_g')(result.vector, result.parameters)).ravel()
-    return rows, free, g
+    """The held active set of an IPOPT solution (warm_predictor's rule): ``(rows, free)``."""
+    return held_active_set(*result.multipliers, nlp._lbg, nlp._ubg, nlp._lbx, nlp._ubx)
 
 
 def conditioning(nlp, result):
     """Part 2: the active set, its Jacobian's rank and the reduced Hessian at the optimum."""
-    rows, free, g = active_rows(nlp, result)
+    rows, free = active_rows(nlp, result)
     x, p, lam_g = result.vector, result.parameters, result.multipliers[1]
+    g = np.asarray(nlp._cold.get_function('nlp_g')(x, p)).ravel()
     lbg, ubg = nlp._lbg, nlp._ubg
     jac = as_sparse(nlp._cold.get_function('nlp_jac_g')(x, p)[1])
     upper = as_sparse(nlp._cold.get_function('nlp_hess_l')(x, p, 1.0, lam_g))
-    w = (upper + upper.T - sp.diags(upper.diagonal()))[free][:, free].toarray()
+    w = full_hessian(upper)[free][:, free].toarray()
     _, s, vt = np.linalg.svd(jac[rows][:, free].toarray())
     rank = int(np.sum(s > 1e-8 * s[0]))
     z = vt[rank:].T
@@ -184,7 +187,7 @@ def independent(jac, rows, free):
 
 def newton_resolve(nlp, result, p_new, label, start, max_iter=8):
     """Part 2: Newton's method on the KKT conditions with the active set of ``result`` held."""
-    rows, free, _ = active_rows(nlp, result)
+    rows, free = active_rows(nlp, result)
     grad = nlp._cold.get_function('nlp_grad_f')
     jac_g = nlp._cold.get_function('nlp_jac_g')
     hess = nlp._cold.get_function('nlp_hess_l')

@@ -53,6 +53,11 @@ def held_active_set(lam_x, lam_g, lbg, ubg, lbx, ubx):
     return rows, free
 
 
+def full_hessian(upper):
+    """The symmetric Hessian from its upper triangle (nlpsol's ``nlp_hess_l``)."""
+    return upper + upper.T - sp.diags(upper.diagonal())
+
+
 def kkt_matrix(jac, upper, rows, free):
     """
     The regularized KKT matrix of the held active set.
@@ -71,7 +76,7 @@ def kkt_matrix(jac, upper, rows, free):
     scipy.sparse.csc_matrix
         ``[[W_FF + r I, J_AF^T], [J_AF, -r I]]`` with r = `REGULARIZATION`.
     """
-    w = upper + upper.T - sp.diags(upper.diagonal())
+    w = full_hessian(upper)
     ja = jac[rows][:, free]
     # IPOPT's own regularization of the KKT matrix, small: a degenerate active set (a
     # multiplier just above the threshold on a dependent row) must not make it singular
