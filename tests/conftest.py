@@ -70,3 +70,14 @@ def a1_study(tmp_path_factory):
     out, n2 = root / 'a1_reduced', root / 'n2'
     summary = run_study(load_case('cases/a1_reduced.toml'), out, quiet=True, n2_dir=n2)
     return SimpleNamespace(out=out, n2=n2, summary=summary)
+
+
+def pytest_terminal_summary(terminalreporter):
+    """One line when the 2-rank MPI tests were skipped for want of the MPI extra."""
+    skipped = terminalreporter.stats.get('skipped', [])
+    mpi = [r for r in skipped if 'MPI extra not installed' in str(r.longrepr)]
+    if mpi:
+        terminalreporter.write_line(
+            f'{len(mpi)} MPI tests skipped: the MPI extra is not installed '
+            '(scripts/install_mpi.sh .venv, seconds)'
+        )

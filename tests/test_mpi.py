@@ -27,9 +27,7 @@ from tests.drivers.test_global_search import build_expensive, expensive_driver
 from tests.drivers.test_random_restart import build, rr
 
 MPIEXEC = Path(sys.executable).with_name('mpiexec')
-HAVE_MPI = MPIEXEC.exists() and all(
-    importlib.util.find_spec(m) is not None for m in ('mpi4py', 'petsc4py')
-)
+HAVE_MPI = MPIEXEC.exists() and importlib.util.find_spec('mpi4py') is not None
 pytestmark = [
     pytest.mark.integration,
     pytest.mark.skipif(

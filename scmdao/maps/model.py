@@ -16,6 +16,7 @@ import openmdao.api as om
 
 from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError
+from scmdao.core.parallel import check_procs_per_model, setup_problem
 from scmdao.core.recording import add_recorders, problem_options
 from scmdao.geometry.design import DESIGN_INPUTS, DESIGN_VARIABLES
 from scmdao.maneuver.solve import DEFAULT_INTERVALS
@@ -169,6 +170,7 @@ def build_map_problem(
     if not max_times or any(not np.isfinite(t) or t <= 0 for t in max_times):
         raise MapError(f'max_times = {max_times} must be a non-empty list of times > 0 s')
 
+    check_procs_per_model(procs_per_model)
     prob = om.Problem(name=name or f'{case.name}_map', comm=comm, **problem_options(reports))
     model = prob.model
     # the grid's size, recorded with every point: a reader can tell an incomplete map
@@ -211,5 +213,5 @@ def build_map_problem(
     )
     if recorder is not None:
         add_recorders(driver, recorder)
-    prob.setup()
+    setup_problem(prob)
     return prob

@@ -14,7 +14,7 @@ import openmdao.api as om
 from scmdao.config import registry
 from scmdao.config.limits import DEFAULT_LIMITS
 from scmdao.config.model_options import DEFAULT_OPTIONS
-from scmdao.core.parallel import world_comm
+from scmdao.core.parallel import setup_problem, world_comm
 from scmdao.core.recording import add_recorders, problem_options
 from scmdao.drivers.global_search import GlobalSearchDriver
 from scmdao.drivers.random_restart import RandomRestartDriver, RecordingScipyOptimizeDriver
@@ -264,7 +264,7 @@ def build_problem(
             )
         if recorder is not None:
             add_recorders(prob.driver, recorder)
-    prob.setup()
+    setup_problem(prob)
     for group, n in conditions:
         _set_trim(prob, group, _trim_start(case, n), limits)
     # final setup now, so that driver variables, constraints and N2 are available at once

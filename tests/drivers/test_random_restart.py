@@ -4,6 +4,7 @@ import numpy as np
 import openmdao.api as om
 import pytest
 
+from scmdao.core.parallel import setup_problem
 from scmdao.drivers.random_restart import RandomRestartDriver
 
 
@@ -57,7 +58,7 @@ def build(driver, path, x0=3.6, expensive=None):
         p.model.add_constraint('t', upper=0.3)
     p.driver = driver
     p.driver.add_recorder(om.SqliteRecorder(str(path)))
-    p.setup()
+    setup_problem(p)
     p.set_val('x', x0)
     return p
 
@@ -194,7 +195,7 @@ def build_state(driver, path):
     p.model.add_constraint('c', equals=0.0)
     p.driver = driver
     p.driver.add_recorder(om.SqliteRecorder(str(path)))
-    p.setup()
+    setup_problem(p)
     return p
 
 
