@@ -15,3 +15,9 @@ if '-no_signal_handler' not in _os.environ.get('PETSC_OPTIONS', ''):
     _os.environ['PETSC_OPTIONS'] = (
         _os.environ.get('PETSC_OPTIONS', '') + ' -no_signal_handler'
     ).strip()
+
+# every result depends on the input alone, not on the machine's BLAS thread count
+# (scmdao.core.threads)
+from scmdao.core.threads import single_thread as _single_thread  # noqa: E402
+
+_single_thread()

@@ -7,16 +7,17 @@ several load factors between level-trim ends) in turn until ``starts`` of them (
 have converged, and keeps the fastest; a warm solve starts from a previous result's primal-dual
 point.
 
-One call is bounded in wall time as a whole (``max_wall_time``, default `MAX_WALL_TIME`), across
-its warm solve and its cold starts, besides IPOPT's own bounds per solve (`maneuver_nlp`'s
-``max_iter`` and ``max_wall_time``). IPOPT's options are fixed when its NLP is built, so the
-remaining time cannot be handed to a solve as an option: in the main thread a timer
-(``SIGALRM``) stops the solve that is running when the budget is spent (CasADi runs Python's
-signal handlers inside IPOPT's iterations, as for SIGINT), and no further start is tried; in
-other threads the budget is checked between solves only. While a solve runs, the call owns
-``SIGALRM`` and ``ITIMER_REAL`` (a caller's timer is cancelled, its handler restored). A call
-that runs out of time raises `ManeuverError` saying so (or returns its best converged start, if
-one converged before).
+What decides a result is bounded by counts, never by time: IPOPT's iteration limit per solve
+(`maneuver_nlp`'s ``max_iter``) and the number of starts. A wall-time bound is there only on
+request, as a guard against a hang (``max_wall_time``: default None, none), across the call's
+warm solve and cold starts. IPOPT's options are fixed when its NLP is built, so the remaining
+time cannot be handed to a solve as an option: in the main thread a timer (``SIGALRM``) stops the
+solve that is running when the budget is spent (CasADi runs Python's signal handlers inside
+IPOPT's iterations, as for SIGINT), and no further start is tried; in other threads the budget is
+checked between solves only. While a solve runs, the call owns ``SIGALRM`` and ``ITIMER_REAL`` (a
+caller's timer is cancelled, its handler restored). A call that runs out of time raises
+`ManeuverError` saying so, even if a start had converged before: which starts finish in time
+depends on the machine, and the answer must not.
 """
 
 import signal
@@ -44,8 +45,9 @@ START_LOAD_FACTORS = (1.5, 2.0, 1.2)
 #: Load factors of the further cold starts tried only when every start above failed (faster
 #: turns than the default guesses; docs/model.md 12.4).
 FALLBACK_LOAD_FACTORS = (2.5, 3.0)
-#: Default bound on the wall time of one `maneuver` call, all its solves and trims together (s).
-MAX_WALL_TIME = 300.0
+#: Default bound on the wall time of one `maneuver` call (s): None, no bound (counts bound the
+#: work; a time bound would let the machine's speed decide which starts are tried).
+MAX_WALL_TIME = None
 
 
 def maneuver_nlp(
@@ -54,7 +56,7 @@ def maneuver_nlp(
     opts=DEFAULT_OPTIONS,
     limits=DEFAULT_MANEUVER_LIMITS,
     max_iter=500,
-    max_wall_time=120.0,
+    max_wall_time=None,
 ):
     """
     The cached `ManeuverNLP` for a problem structure.
@@ -71,8 +73,8 @@ def maneuver_nlp(
         Control and path limits.
     max_iter : int
         IPOPT iteration limit.
-    max_wall_time : float
-        IPOPT time limit (s).
+    max_wall_time : float or None
+        IPOPT's wall-time limit per solve (s); None (default): none, a hang guard only on request.
 
     Returns
     -------
@@ -131,7 +133,7 @@ class _Budget:
     """The wall time left to one `maneuver` call."""
 
     def __init__(self, seconds):
-        self.seconds = seconds
+        self.seconds = np.inf if seconds is None else seconds
         self.t0 = time.perf_counter()
         self.hit = False  # the budget is spent
         self.stopped = False  # and a solve was stopped for it
@@ -157,6 +159,8 @@ def _solve_within(budget, nlp, *args, **kwargs):
     if left <= 0.0:
         budget.hit = True
         return None
+    if not np.isfinite(left):  # no bound: no timer
+        return nlp.solve(*args, **kwargs)
     if threading.current_thread() is not threading.main_thread():
         result = nlp.solve(*args, **kwargs)
         if budget.left() <= 0.0:
@@ -259,12 +263,12 @@ def maneuver(
         (docs/model.md 12.4 says how often they change the answer).
     raise_on_failure : bool
         Raise `ManeuverError` if no solve converges (default); else return the last result.
-    max_wall_time : float
-        Bound on the wall time of the whole call (s): the warm solve, the trims and every cold
-        start together (each solve has IPOPT's own bound too, `maneuver_nlp`); the first call
-        for a problem structure also builds its NLP (cached), which the bound does not count.
-        When it is spent the running solve is stopped and no further start is tried; the error
-        says so.
+    max_wall_time : float or None
+        A guard against a hang (s), None (default) for none: the warm solve, the trims and
+        every cold start together; the first call for a problem structure also builds its NLP
+        (cached), which the bound does not count. When it is spent the running solve is
+        stopped, no further start is tried, and the call raises (a start that converged
+        before is not returned: the answer must not depend on the machine's speed).
     level_guess : array_like or None
         The 15 unknowns of a level trim of this design (in ``TRIM_UNKNOWNS`` order), for
         instance the study's own: tried as a start of the maneuver's level trim when the default
@@ -288,7 +292,8 @@ def maneuver(
     starts = integer('starts', starts, minimum=1)
     if fixed_time is not None:
         fixed_time = number('fixed_time', fixed_time, positive=True)
-    max_wall_time = number('max_wall_time', max_wall_time, positive=True)
+    if max_wall_time is not None:
+        max_wall_time = number('max_wall_time', max_wall_time, positive=True)
     chi = np.deg2rad(heading_change_deg)
     nlp = maneuver_nlp(intervals, env, opts, limits)
     # the budget covers the solves and trims, not the one-off build of a new problem structure
@@ -320,7 +325,7 @@ def maneuver(
             attempt(nlp.initial_guess(level, turn.vector, d.speed, chi, time_guess=fixed_time))
         if not tried and not budget.hit:
             attempt(nlp.initial_guess(level, level, d.speed, chi, time_guess=fixed_time or 5.0))
-    good = [r for r in results if r.success]
+    good = [r for r in results if r.success and not budget.hit]
     if good:
         best = min(good, key=lambda r: r.time)
         best.solve_time = sum(r.solve_time for r in results)

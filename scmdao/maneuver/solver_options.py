@@ -26,8 +26,8 @@ def solver_options(max_iter, max_wall_time, ipopt_options=None):
     ----------
     max_iter : int
         IPOPT iteration limit (a cold start stops at `COLD_START_MAX_ITER` if lower).
-    max_wall_time : float
-        IPOPT wall-time limit (s).
+    max_wall_time : float or None
+        IPOPT wall-time limit (s); None: none (IPOPT's default).
     ipopt_options : dict or None
         Further IPOPT options, by IPOPT's names (without the ``ipopt.`` prefix).
 
@@ -47,11 +47,12 @@ def solver_options(max_iter, max_wall_time, ipopt_options=None):
         'ipopt.constr_viol_tol': 1e-9,
         'ipopt.acceptable_tol': 1e-6,
         'ipopt.max_iter': max_iter,
-        'ipopt.max_wall_time': float(max_wall_time),
         'ipopt.mu_strategy': 'adaptive',
         'ipopt.linear_solver': 'mumps',
         'calc_lam_p': True,
     }
+    if max_wall_time is not None:
+        base['ipopt.max_wall_time'] = float(max_wall_time)
     base.update({f'ipopt.{k}': v for k, v in (ipopt_options or {}).items()})
     cold = dict(base, **{'ipopt.max_iter': min(max_iter, COLD_START_MAX_ITER)})
     warm = dict(base, **WARM_START_OPTIONS)

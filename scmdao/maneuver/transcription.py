@@ -31,6 +31,7 @@ import numpy as np
 
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
 from scmdao.core.block_nlp import BlockDerivatives
+from scmdao.core.threads import after_ipopt_loaded
 from scmdao.dynamics.states import CONTROL_NAMES, N_STATES, STATE_INDEX, STATE_NAMES
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
@@ -223,8 +224,8 @@ class ManeuverNLP:
         Control and path limits.
     max_iter : int
         IPOPT iteration limit.
-    max_wall_time : float
-        IPOPT wall-time limit (s).
+    max_wall_time : float or None
+        IPOPT wall-time limit per solve (s); None (default): none.
     control_smoothing : float
         Weight of the control-variation penalty in the objective.
     scheme : str
@@ -274,7 +275,7 @@ class ManeuverNLP:
         opts=DEFAULT_OPTIONS,
         limits=DEFAULT_MANEUVER_LIMITS,
         max_iter=500,
-        max_wall_time=120.0,
+        max_wall_time=None,
         control_smoothing=CONTROL_SMOOTHING,
         scheme='midpoint',
         ipopt_options=None,
@@ -352,6 +353,7 @@ class ManeuverNLP:
             cold, warm = dict(cold, **own), dict(warm, **own)
         self._nlp, self._warm_options = nlp, warm
         self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, cold)
+        after_ipopt_loaded()
         self._warm_solver = None
         self.build_time = time.perf_counter() - t0
         self._f_trim_res = ca.Function('trim_res', [x, p], [g[self._g_trim]])

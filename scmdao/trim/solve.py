@@ -17,6 +17,7 @@ from scmdao.config import registry
 from scmdao.config.environment import DEFAULT_ENVIRONMENT
 from scmdao.config.limits import DEFAULT_LIMITS, PLANING_DEPTH_RATIO
 from scmdao.config.model_options import DEFAULT_OPTIONS
+from scmdao.core.threads import after_ipopt_loaded
 from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
 from scmdao.trim.constraints import as_list, configuration_constraints
@@ -122,10 +123,10 @@ def _build_trim_nlp(env, opts, limits, constrained, names):
             'ipopt.tol': 1e-12,
             'ipopt.constr_viol_tol': 1e-12,
             'ipopt.max_iter': 300,
-            'ipopt.max_wall_time': 30.0,
             'ipopt.mu_strategy': 'adaptive',
         },
     )
+    after_ipopt_loaded()
     lo = [-np.inf if q.lower is None else q.lower for q in rows for _ in range(q.shape)]
     hi = [np.inf if q.upper is None else q.upper for q in rows for _ in range(q.shape)]
     scale = [q.scale for q in rows for _ in range(q.shape)]
