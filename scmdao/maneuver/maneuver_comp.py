@@ -7,6 +7,13 @@ the same solve: by the envelope theorem dT*/dp = -lam_p (CasADi's ``calc_lam_p``
 KKT point, because every design-dependent limit of the NLP is a constraint g(x, p) and none is a
 bound. A failed solve raises ``om.AnalysisError`` with IPOPT's status and the design.
 
+The value is a function of the design alone: each new design is solved from the fixed cold
+starts of `scmdao.maneuver.solve.maneuver`, not from the previous solution. A warm start from
+the previous design can land in another local minimum of the maneuver NLP (at the reference's A1
+design a warm chain from the nominal ends at 4.604 s, every cold start at 4.703 s), which would
+make the constraint's value, and so the optimum, depend on the path the driver took
+(docs/model.md 12.4). ``warm_start=True`` is kept for exploration where speed matters more.
+
 The NLP's parameters are the design, so the optimal control problem evaluates the mass model
 and the cavity inside (its -lam_p are total derivatives through them). With the option
 ``couplings`` (which `build_model` sets) the mass properties and the cavitation number are
@@ -39,7 +46,7 @@ class Maneuver(om.ExplicitComponent):
     Attributes
     ----------
     result : ManeuverResult or None
-        The last successful solution (also the next warm start).
+        The last successful solution (the next warm start, with ``warm_start=True``).
     n_solves : int
         Number of maneuver solves so far (including failed ones).
     active : bool
@@ -80,8 +87,10 @@ class Maneuver(om.ExplicitComponent):
         self.options.declare(
             'warm_start',
             types=bool,
-            default=True,
-            desc='start each solve from the previous solution',
+            default=False,
+            desc='start each solve from the previous solution: faster, but T_mocp is then the '
+            'local minimum nearest the path that reached the design, not a function of the design '
+            '(default False: the cold starts of scmdao.maneuver.solve.maneuver)',
         )
         declare_environment(self.options)
         declare_model_options(self.options)

@@ -75,7 +75,7 @@ def build_model(
     model_options=DEFAULT_OPTIONS,
     trims='driver',
     maneuver=None,
-    warm_start=True,
+    warm_start=False,
     limits=DEFAULT_LIMITS,
 ):
     """
@@ -97,7 +97,8 @@ def build_model(
     maneuver : dict or None
         ``heading_change_deg`` and optional ``intervals`` of a maneuver component; None: none.
     warm_start : bool
-        Start each maneuver solve from the previous solution.
+        Start each maneuver solve from the previous solution (default False: from the design's
+        own cold starts, so that T_mocp is a function of the design alone; `Maneuver`).
     limits : ControlLimits
         Control bounds of solved trims.
 
