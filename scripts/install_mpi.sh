@@ -81,7 +81,9 @@ if [ "$WITH_PETSC" = 1 ]; then
         echo "$WANT" > "$STAMP"
         echo "install_mpi: built in $(( $(date +%s) - start )) s; cached in $WHEELS"
     fi
-    # exactly the cached wheels (a petsc of the same version built without MPI may be installed)
+    # exactly the cached wheels (a petsc of the same version built without MPI may be installed),
+    # and petsc4py's one other dependency at its pin
+    "$PIP" install -q -c "$PINS" numpy
     "$PIP" install -q --no-deps --force-reinstall "$PETSC_WHL" "$PETSC4PY_WHL"
     "$PIP" install -q -c "$PINS" patchelf
     # libpetsc finds libmpi through the run path of the venv it was built in; point it at this
