@@ -12,7 +12,6 @@ os.environ.setdefault('OPENMDAO_REPORTS', '0')
 import openmdao.api as om  # noqa: E402
 import pytest  # noqa: E402
 
-from scmdao.geometry.design import DESIGN_VARIABLES  # noqa: E402
 from scmdao.problem.builder import build_problem  # noqa: E402
 from scmdao.problem.case import load_case  # noqa: E402
 from scmdao.problem.sensitivity import multipliers, study_sensitivities  # noqa: E402
@@ -75,13 +74,28 @@ def _a2(start_design=None, mass_upper=None, start=None):
     return case, prob
 
 
+#: The best design known for A2, C-relaxed and C-active (docs/studies.md): 1578.549 m, a KKT point
+#: of A2 (relative KKT residual 6e-12). SLSQP from the nominal stops short of it (1570.0 m), and
+#: from that stop, with fresh trims, SLSQP's path depends on rounding: with 2 BLAS threads it
+#: reached this design, with 1 (what scmdao now uses everywhere) it stops at 1570.08 m with a KKT
+#: residual of 1.1e-6. The check needs a KKT point, so it starts at the known one.
+BEST_A2 = {
+    'cavitator_diameter': 0.04,
+    'fin_span': 0.15,
+    'fin_root_x': 2.437684960423642,
+    'radius': 0.09055672595140074,
+    'length': 4.5,
+    'cone_length': 0.45000000000000295,
+    'aft_length': 0.04500000000000023,
+    'speed': 116.23556771706617,
+}
+
+
 @pytest.mark.integration
 def test_mass_bound_sensitivity_of_the_full_design_study_equals_re_optimization():
-    # SLSQP from the nominal stops short on A2 (docs/studies.md); from its design with fresh
-    # trims it converges, and the KKT point there is the one the check needs
-    _, first = _a2()
-    design = {n: float(first.get_val(n)[0]) for n in DESIGN_VARIABLES}
+    design = BEST_A2
     case, prob = _a2(start_design=design)
+    assert prob.get_val('range')[0] == pytest.approx(1578.549, abs=1e-3)
     s = study_sensitivities(prob, case)
     assert s['kkt_residual'] < 1e-9
     assert 'mass' in s['active']
