@@ -250,7 +250,8 @@ def _plot(args):
         writable_dir('--out', args.out)
     kind = info.get('kind')
     if kind is None:  # recorded without identity: by an older scmdao, or by another program
-        kind = 'map' if is_map_recording(cases_sql) else _legacy_study(cases_sql)
+        kind = 'map' if is_map_recording(cases_sql) else 'study'
+    _check_contents(cases_sql, kind, is_map_recording)  # an identity can be forged
     paths = (
         write_map_plots(cases_sql, args.out) if kind == 'map' else write_plots(cases_sql, args.out)
     )
@@ -259,11 +260,17 @@ def _plot(args):
     return 0
 
 
-def _legacy_study(cases_sql):
-    """'study' if a recorder without identity holds scmdao's variables, else refuse it."""
+def _check_contents(cases_sql, kind, is_map_recording):
+    """Refuse a recorder whose cases are not those of scmdao's model of its kind."""
     from scmdao.core.recording import driver_cases
     from scmdao.geometry.design import DESIGN_VARIABLES
 
+    if (kind == 'map') != is_map_recording(cases_sql):
+        raise InputError(
+            f'plot {str(cases_sql)!r} says it holds a {kind} but its cases are not '
+            f'{"the points of a map" if kind == "map" else "those of a study"}; allowed: a '
+            f'recorder of scmdao run or scmdao map'
+        )
     _, cases = driver_cases(cases_sql)
     first = cases[0]
     names = set(first.outputs or ()) | set(first.inputs or ())
@@ -272,7 +279,6 @@ def _legacy_study(cases_sql):
             f'plot {str(cases_sql)!r} holds the cases of another problem (no range nor design '
             f"variables of scmdao's model); allowed: a recorder of scmdao run or scmdao map"
         )
-    return 'study'
 
 
 def _n2(args):

@@ -6,8 +6,16 @@ over the ranks (``run_parallel``) records ``DIR/cases.sql_<rank>`` on every rank
 points, plus ``DIR/cases.sql_meta`` (the metadata). The functions here take either form by the
 same name, ``DIR/cases.sql``, so that readers, plots and summaries do not need to know how the
 run was made.
+
+A recorder file may come from anyone, and OpenMDAO's CaseReader unpickles parts of it (its
+restricted unpickler stops only ``eval``, ``exec`` and ``os.system``). Every read by scmdao
+therefore goes through `open_reader`, which opens the file with OpenMDAO only once
+`validate_recorder` has read it with sqlite3 and unpickled every pickle in it with
+`SafeUnpickler`, which builds nothing but the types an OpenMDAO recorder holds (`SAFE_GLOBALS`).
 """
 
+import _compat_pickle
+import pickle
 import re
 from pathlib import Path
 
@@ -188,7 +196,7 @@ def driver_cases(path):
     key = tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in map(Path, files))
     if key in _DRIVER_CASES:
         return _DRIVER_CASES[key]
-    readers = [om.CaseReader(str(f)) for f in files]
+    readers = [open_reader(f) for f in files]
     if len(readers) == 1:
         cases = sorted(readers[0].get_cases('driver', recurse=False), key=lambda c: c.counter)
     else:
@@ -313,7 +321,7 @@ def read_identity(path, what='recorder file'):
         if f.stat().st_size == 0:
             raise InputError(f'{what} {str(f)!r} is empty; allowed: a recorder file (cases.sql)')
         try:
-            con = sqlite3.connect(f'file:{f}?mode=ro', uri=True)
+            con = _connect_ro(f)
             try:
                 tables = {r[0] for r in con.execute('SELECT name FROM sqlite_master')}
                 rows = (
@@ -358,6 +366,12 @@ def check_recorder(path, what, kind=None, case=None):
     -------
     dict
         What `read_identity` returns.
+
+    Raises
+    ------
+    InputError
+        If the file is of another kind or case (`read_identity`, which unpickles nothing), or
+        `validate_recorder` refuses it.
     """
     from scmdao.core.errors import InputError
 
@@ -382,4 +396,389 @@ def check_recorder(path, what, kind=None, case=None):
                 + f'; allowed: a recorder of case {case.name!r} as it is now '
                 f'(sha256 {case_hash(case)[:12]}, recorded {str(info.get("case_hash"))[:12]})'
             )
+    validate_recorder(path, what)
     return info
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading a recorder file that anyone may have written: nothing in it runs
+
+#: The globals an OpenMDAO SqliteRecorder's pickles hold (``system_metadata``: scaling factors
+#: and component options; ``solver_metadata``: solver options): the options dictionary and its
+#: "undefined" marker, the option validators of OpenMDAO's own components, numpy arrays, dtypes
+#: and scalars, and builtin types. Numpy's scalar and dtype classes are allowed by type
+#: (`_numpy_type`). Found by reading OpenMDAO 3.45's ``sqlite_recorder.py`` and
+#: ``sqlite_reader.py`` and by recording the project's studies and maps.
+SAFE_GLOBALS = frozenset(
+    [('builtins', n) for n in ('bool', 'int', 'float', 'complex', 'str', 'bytes', 'bytearray')]
+    + [('builtins', n) for n in ('list', 'tuple', 'dict', 'set', 'frozenset', 'slice', 'range')]
+    + [('builtins', 'object'), ('copyreg', '_reconstructor'), ('_codecs', 'encode')]
+    + [(f'numpy.{m}.multiarray', n) for m in ('_core', 'core') for n in ('_reconstruct', 'scalar')]
+    + [(f'numpy.{m}.numeric', '_frombuffer') for m in ('_core', 'core')]
+    + [('numpy', 'ndarray'), ('numpy', 'dtype')]
+    + [
+        ('openmdao.utils.options_dictionary', 'OptionsDictionary'),
+        ('openmdao.core.constants', '_ReprClass'),
+        ('openmdao.components.exec_comp', 'check_option'),
+        ('openmdao.components.ks_comp', 'check_option'),
+        ('openmdao.solvers.linear.petsc_direct_solver', 'check_err_on_singular'),
+    ]
+)
+#: The columns of an OpenMDAO recorder that hold pickles: table -> (row id column, columns).
+PICKLED = {
+    'system_metadata': ('id', ('scaling_factors', 'component_metadata')),
+    'solver_metadata': ('id', ('solver_options',)),
+}
+#: The columns that OpenMDAO reads with ``numpy.load(allow_pickle=True)``: numpy arrays only.
+NPY_BLOBS = {'driver_derivatives': 'derivatives', 'problem_cases': 'jacobian'}
+#: The largest pickle unzipped (a recorder's are a few kB): a larger one is refused.
+_MAX_PICKLE = 64 * 2**20
+
+
+class _Refused(pickle.UnpicklingError):
+    """A pickle names a global that is not in `SAFE_GLOBALS`."""
+
+    def __init__(self, module, name):
+        super().__init__(f'{module}.{name}')
+        self.module, self.name = module, name
+
+
+def _numpy_type(module, name):
+    """True for numpy's scalar types (``numpy.float64``) and dtype classes (``numpy.dtypes``)."""
+    import numpy as np
+
+    if module == 'numpy':
+        t = getattr(np, name, None)
+        return isinstance(t, type) and issubclass(t, (np.generic, np.dtype))
+    if module == 'numpy.dtypes':
+        t = getattr(np.dtypes, name, None)
+        return isinstance(t, type) and issubclass(t, np.dtype)
+    return False
+
+
+class SafeUnpickler(pickle.Unpickler):
+    """An unpickler that builds only what `SAFE_GLOBALS` allows, and refuses anything else."""
+
+    def find_class(self, module, name):
+        """
+        The global ``module.name`` if it is allowed, else refuse the pickle.
+
+        Parameters
+        ----------
+        module, name : str
+            The global the pickle names.
+
+        Returns
+        -------
+        object
+            The global.
+
+        Raises
+        ------
+        pickle.UnpicklingError
+            If it is not allowed (nothing is imported nor called).
+        """
+        key = _compat_pickle.NAME_MAPPING.get((module, name))  # a protocol 0-2 pickle's names
+        key = key or (_compat_pickle.IMPORT_MAPPING.get(module, module), name)
+        if key not in SAFE_GLOBALS and not _numpy_type(*key):
+            raise _Refused(module, name)
+        return super().find_class(*key)
+
+
+def safe_loads(blob, compressed=False):
+    """
+    Unpickle a recorder's blob with `SafeUnpickler`.
+
+    Parameters
+    ----------
+    blob : bytes
+        The pickle (zlib-compressed if ``compressed``).
+    compressed : bool
+        Whether to decompress first (OpenMDAO's format 14 compresses its pickles).
+
+    Returns
+    -------
+    object
+        The value.
+
+    Raises
+    ------
+    pickle.UnpicklingError
+        If it names a global that is not allowed; another exception if it is corrupt.
+    """
+    import io
+    import zlib
+
+    data = bytes(blob)
+    if compressed:
+        z = zlib.decompressobj()
+        data = z.decompress(data, _MAX_PICKLE)
+        if z.unconsumed_tail:
+            raise ValueError(f'a pickle larger than {_MAX_PICKLE >> 20} MiB unzipped')
+    return SafeUnpickler(io.BytesIO(data)).load()
+
+
+def _check_npy(blob):
+    """A blob that ``numpy.load`` reads: one ``.npy`` array, its objects safely unpickled."""
+    import io
+
+    import numpy as np
+
+    fmt = np.lib.format
+    data = io.BytesIO(bytes(blob))
+    if not bytes(blob).startswith(fmt.MAGIC_PREFIX):
+        raise ValueError('not a .npy array')
+    version = fmt.read_magic(data)
+    _, _, dtype = (fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0)(
+        data
+    )
+    if dtype.hasobject:  # numpy unpickles the rest (OpenMDAO records "no totals" as None so)
+        SafeUnpickler(data).load()
+    else:
+        fmt.read_array(io.BytesIO(bytes(blob)), allow_pickle=False)
+
+
+def _connect_ro(f):
+    """A read-only connection to a sqlite file (any characters in its path)."""
+    import sqlite3
+
+    return sqlite3.connect(f'{Path(f).resolve().as_uri()}?mode=ro', uri=True)
+
+
+def metadata_file(f, tables):
+    """
+    The file that holds the metadata of recorder file ``f``, as OpenMDAO's CaseReader finds it.
+
+    Parameters
+    ----------
+    f : Path
+        A recorder file.
+    tables : set of str
+        Its tables.
+
+    Returns
+    -------
+    Path
+        ``f`` if it has a ``metadata`` table, else its MPI run's ``..._meta`` file (OpenMDAO
+        replaces the ``_<rank>`` of the name by ``_meta``).
+    """
+    return f if 'metadata' in tables else Path(re.sub(r'^(.*)_(\d+)', r'\1_meta', str(f)))
+
+
+def _refusal(what, f, table, row, found):
+    """The one-line message of a recorder file that holds what no recorder holds."""
+    return (
+        f'{what} {str(f)!r} holds {found} in table {table} (row {row!r}): refused, nothing of '
+        f'it was run; allowed: a recorder file whose pickles hold only numpy arrays, Python '
+        f'builtins and OpenMDAO options (README, "Which files are safe to open")'
+    )
+
+
+def _check_pickles(con, f, what, fmt):
+    """Unpickle every pickle of a metadata file with `SafeUnpickler` (the values are dropped)."""
+    from scmdao.core.errors import InputError
+
+    for table, (key, columns) in PICKLED.items():
+        for row in con.execute(f'SELECT {key}, {", ".join(columns)} FROM {table}'):
+            for blob in row[1:]:
+                if blob is None:
+                    continue
+                try:
+                    safe_loads(blob, compressed=fmt >= 14)
+                except _Refused as err:
+                    found = f'a pickle of {err.module}.{err.name}'
+                    raise InputError(_refusal(what, f, table, row[0], found)) from None
+                except Exception as err:
+                    found = f'a corrupt pickle ({type(err).__name__}: {err})'
+                    raise InputError(_refusal(what, f, table, row[0], found)) from None
+
+
+def _check_npy_blobs(con, f, what, tables):
+    """Check every blob of a recorder file that OpenMDAO reads with ``numpy.load``."""
+    from scmdao.core.errors import InputError
+
+    for table, column in NPY_BLOBS.items():
+        if table not in tables:
+            continue
+        for rid, blob in con.execute(f'SELECT id, {column} FROM {table}'):
+            if blob is None:
+                continue
+            try:
+                _check_npy(blob)
+            except Exception as err:
+                found = (
+                    f'a pickle of {err.module}.{err.name} in a {column} array'
+                    if isinstance(err, _Refused)
+                    else f'a {column} blob that is no numpy array ({err})'
+                )
+                raise InputError(_refusal(what, f, table, rid, found)) from None
+
+
+def _format_version(con, f, what):
+    """The format of a metadata file, checked to be one that pickles none of its data."""
+    import json
+    import zlib
+
+    from openmdao.recorders.sqlite_recorder import format_version
+
+    from scmdao.core.errors import InputError
+
+    cols = ('format_version', 'abs2prom', 'prom2abs', 'abs2meta')
+    rows = con.execute(f'SELECT {", ".join(cols)} FROM metadata').fetchall()
+    allowed = f'allowed: a recorder of OpenMDAO format 3 to {format_version} (OpenMDAO >= 2.4)'
+    if len(rows) != 1 or not isinstance(rows[0][0], int):
+        raise InputError(f'{what} {str(f)!r} has no OpenMDAO format version; {allowed}')
+    fmt = rows[0][0]
+    if not 3 <= fmt <= format_version:  # formats 1 and 2 pickle the variables and every case
+        raise InputError(f'{what} {str(f)!r} is of OpenMDAO recorder format {fmt}; {allowed}')
+    try:
+        for blob in rows[0][1:]:
+            json.loads(zlib.decompress(blob) if fmt >= 14 else blob)
+    except (TypeError, ValueError, zlib.error):
+        raise InputError(
+            f'{what} {str(f)!r} holds no complete variable metadata (its run stopped before it '
+            f'recorded any case); allowed: a recorder file written by a run that began'
+        ) from None
+    return fmt
+
+
+def validate_recorder(path, what='recorder file'):
+    """
+    Refuse a recorder file that holds anything an OpenMDAO recorder never holds; run nothing.
+
+    Every file behind ``path`` (`recorder_files`) and its metadata file is opened read-only with
+    sqlite3: its format must be one that pickles no data (OpenMDAO format >= 3), its variable
+    metadata complete, every pickle (`PICKLED`) must unpickle with `SafeUnpickler`, and every
+    blob that OpenMDAO reads with ``numpy.load`` (`NPY_BLOBS`) must be a plain ``.npy`` array.
+    Only then may ``om.CaseReader`` open it (`open_reader`).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``DIR/cases.sql`` or the stem of per-rank files.
+    what : str
+        How to name the file in messages (``plot``, ``--resume``).
+
+    Raises
+    ------
+    InputError
+        Naming the file and what was refused.
+    """
+    import sqlite3
+
+    from scmdao.core.errors import InputError
+
+    try:
+        files = recorder_files(path)
+    except FileNotFoundError as err:
+        raise InputError(f'{what}: {err}') from None
+    seen = set()
+    for f in files:
+        try:
+            con = _connect_ro(f)
+            try:
+                tables = {r[0] for r in con.execute('SELECT name FROM sqlite_master')}
+                missing = {'global_iterations', 'driver_iterations'} - tables
+                if missing:
+                    raise InputError(
+                        f'{what} {str(f)!r} has no table {" nor ".join(sorted(missing))}; '
+                        f'allowed: an OpenMDAO SqliteRecorder file'
+                    )
+                meta = metadata_file(f, tables)
+                if meta not in seen:
+                    seen.add(meta)
+                    _check_metadata(meta, what)
+                _check_npy_blobs(con, f, what, tables)
+            finally:
+                con.close()
+        except sqlite3.DatabaseError as err:
+            raise InputError(
+                f'{what} {str(f)!r} is not a readable recorder file (corrupt or truncated: '
+                f'{err}); allowed: an OpenMDAO SqliteRecorder file'
+            ) from None
+
+
+def _check_metadata(meta, what):
+    """`validate_recorder` of a metadata file: format, variable metadata, pickles."""
+    from scmdao.core.errors import InputError
+
+    if not meta.is_file():
+        raise InputError(
+            f'{what}: {str(meta)!r}, the metadata of an MPI run, is missing; allowed: a recorder '
+            f'file with its metadata'
+        )
+    con = _connect_ro(meta)
+    try:
+        tables = {r[0] for r in con.execute('SELECT name FROM sqlite_master')}
+        need = {'metadata', 'driver_metadata', *PICKLED}
+        if need - tables:
+            raise InputError(
+                f'{what} {str(meta)!r} has no table {" nor ".join(sorted(need - tables))}; '
+                f'allowed: an OpenMDAO SqliteRecorder file'
+            )
+        fmt = _format_version(con, meta, what)
+        _check_pickles(con, meta, what, fmt)
+    finally:
+        con.close()
+
+
+def open_reader(path, what='recorder file'):
+    """
+    ``om.CaseReader`` of a recorder file, once `validate_recorder` has found it safe.
+
+    Every read of a recorder file by scmdao goes through here.
+
+    Parameters
+    ----------
+    path : str or Path
+        One recorder file (a serial run's, or one rank's).
+    what : str
+        How to name the file in messages.
+
+    Returns
+    -------
+    om.CaseReader
+        The reader.
+
+    Raises
+    ------
+    InputError
+        If the file is refused, or OpenMDAO cannot read it.
+    """
+    from scmdao.core.errors import InputError
+
+    validate_recorder(path, what)
+    try:
+        return om.CaseReader(str(path))
+    except Exception as err:
+        raise InputError(
+            f'{what} {str(path)!r} is not a readable recorder file ({type(err).__name__}: '
+            f'{" ".join(str(err).split())}); allowed: an OpenMDAO SqliteRecorder file'
+        ) from None
+
+
+def count_driver_cases(path):
+    """
+    The driver cases in a recorder file, counted with sqlite3 (nothing is unpickled).
+
+    Parameters
+    ----------
+    path : str or Path
+        One recorder file.
+
+    Returns
+    -------
+    int
+        The number of rows of its ``driver_iterations`` (0 for a file without them, or one that
+        a run had no time to create).
+    """
+    import sqlite3
+
+    try:
+        con = _connect_ro(path)
+        try:
+            return int(con.execute('SELECT COUNT(*) FROM driver_iterations').fetchone()[0])
+        finally:
+            con.close()
+    except (sqlite3.DatabaseError, OSError):
+        return 0

@@ -18,9 +18,8 @@ import re
 from pathlib import Path
 
 import numpy as np
-import openmdao.api as om
 
-from scmdao.core.recording import case_iteration, read_identity, recorder_files
+from scmdao.core.recording import case_iteration, open_reader, read_identity, recorder_files
 from scmdao.geometry.design import DESIGN_VARIABLES
 
 #: Where each map point's failed analysis is named in its message, and what it is called.
@@ -70,9 +69,9 @@ def is_map_recording(path):
     """True if the recorder file (or its per-rank files) holds the cases of a map."""
     try:
         f = recorder_files(path)[0]
-        cases = om.CaseReader(str(f)).list_cases('driver', recurse=False, out_stream=None)
-    except (OSError, ValueError, KeyError):
+    except FileNotFoundError:
         return False
+    cases = open_reader(f).list_cases('driver', recurse=False, out_stream=None)
     return bool(cases) and 'MapDriver|' in cases[0]
 
 
@@ -145,7 +144,7 @@ def read_points(path):
     files = [f for stem in stems for f in recorder_files(stem)]
     points = {}
     for f in files:
-        reader = om.CaseReader(str(f))
+        reader = open_reader(f)
         for cname in reader.list_cases('driver', recurse=False, out_stream=None):
             k = case_iteration(cname)
             if k < 0:

@@ -279,19 +279,13 @@ def _keep_as_part(out, comm=None):
 
 def _n_recorded(rec, parts=True):
     """The points recorded in every file of a map (0 for a file the run had no time to fill)."""
-    from scmdao.core.recording import recorder_files
+    from scmdao.core.recording import count_driver_cases, recorder_files
 
-    n = 0
     try:
         files = map_files(rec) if parts else recorder_files(rec)
     except FileNotFoundError:
         return 0
-    for f in files:
-        try:
-            n += len(om.CaseReader(str(f)).list_cases('driver', recurse=False, out_stream=None))
-        except Exception:  # a file the run had no time to fill
-            pass
-    return n
+    return sum(count_driver_cases(f) for f in files)
 
 
 def _resume_command(case, out, xs, ys, x_name, y_name, max_times):

@@ -23,7 +23,9 @@ from scmdao.core.parallel import world_comm
 from scmdao.core.recording import (
     add_recorders,
     check_recorder,
+    count_driver_cases,
     new_recording_dir,
+    open_reader,
     recorder_files,
     stamp_recorders,
 )
@@ -377,7 +379,7 @@ def write_n2(prob, n2_dir, name):
 
 def _last_recorded_design(path):
     """The design variables of the last successful driver case in a recorder file."""
-    cr = om.CaseReader(str(path))
+    cr = open_reader(path, '--resume')
     names = cr.list_cases('driver', recurse=False, out_stream=None)
     for name in reversed(names):
         case = cr.get_case(name)
@@ -397,6 +399,30 @@ def _resume_start(out, case, kind):
     return _last_recorded_design(rec)
 
 
+def _set_start(prob, rec, design):
+    """Start the resumed run from a recorded design that has this problem's design variables."""
+    want = set(prob.model.get_design_vars(get_sizes=False))
+    if set(design) != want:
+        extra, lost = sorted(set(design) - want), want - set(design)
+        raise InputError(
+            f'--resume: recorder file {str(rec)!r} records the design variables of another '
+            f'problem ({", ".join(extra[:4]) or "none"} not of this case, {len(lost)} of its '
+            f'{len(want)} missing); allowed: a recorder of this case'
+        )
+    for key, val in design.items():
+        val = np.asarray(val, dtype=float)
+        try:
+            if not np.isfinite(val).all():
+                raise ValueError('not finite')
+            prob.set_val(key, val)
+        except ValueError as err:
+            raise InputError(
+                f'--resume: recorder file {str(rec)!r} records {key} = '
+                f'{val.ravel()[:6].tolist()} ({err}); allowed: the finite values of a recorder '
+                f'of this case'
+            ) from None
+
+
 def _keep_as_part(out):
     """Rename ``out/cases.sql`` to the first free ``out/cases.part<k>.sql``; its name."""
     k = 1
@@ -407,18 +433,11 @@ def _keep_as_part(out):
     return part.name
 
 
-def _count_cases(path):
-    try:
-        return len(om.CaseReader(str(path)).list_cases('driver', recurse=False, out_stream=None))
-    except Exception:  # a file the run had no time to create
-        return 0
-
-
 def _interrupted_summary(case, out, err, wall, resumed):
     """The summary of a run stopped by a signal: what is recorded and how to go on."""
     rec = out / 'cases.sql'
     last = None
-    n = _count_cases(rec) if rec.is_file() else 0
+    n = count_driver_cases(rec) if rec.is_file() else 0
     if n:
         try:
             name, dvs = _last_recorded_design(rec)
@@ -527,9 +546,8 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
     )
     resumed = None
     if start is not None:
+        _set_start(prob, out / 'cases.sql', start[1])  # checked before anything is renamed
         resumed = {'file': _keep_as_part(out), 'case': start[0]}
-        for key, val in start[1].items():
-            prob.set_val(key, val)
     # the run owns the directory and everything is checked: now clear the earlier run's files
     new_recording_dir(out, comm, clear=True, stale=('summary.json', 'report.md'))
     add_recorders(prob.driver, om.SqliteRecorder(str(out / 'cases.sql')))
