@@ -102,8 +102,12 @@ def acquire(directory, command=None, option='--out'):
                 f'{old.get("host")}, started {old.get("started")}: {old.get("command")}; wait '
                 f'for it or choose another {option}'
             ) from None
-        with os.fdopen(fd, 'w') as f:
-            json.dump(info, f)
+        try:
+            with os.fdopen(fd, 'w') as f:
+                json.dump(info, f)
+        except OSError:  # a full disk: leave no empty lock that would refuse the next run
+            path.unlink()
+            raise
         return path
     raise DirectoryLocked(f'{option} {str(d)!r}: could not take the lock {str(path)!r}')
 
