@@ -3,6 +3,7 @@
 import argparse
 import json
 import os
+import sqlite3
 import sys
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from scmdao.core.errors import InputError
 from scmdao.core.interrupt import RunInterrupted
+from scmdao.core.output import DiskFull, is_disk_full
 from scmdao.maneuver import DEFAULT_INTERVALS
 
 
@@ -184,7 +186,7 @@ def _map(args):
             f'{s["x_name"]} = {u[s["x_name"]]:g}, {s["y_name"]} = {u[s["y_name"]]:g} '
             f'(T_mocp = {u["maneuver_time"]:.3f} s)'
         )
-    out = Path(s['plots'][0]).parent
+    out = Path(s['out_dir'])
     print(
         f'wrote {out}/map.json, {", ".join(Path(p).name for p in s["plots"])}, '
         f'{", ".join(s["recorder_files"])}'
@@ -457,7 +459,7 @@ def main(argv=None):
         prog='scmdao',
         description='Configuration optimization of a supercavitating vehicle with OpenMDAO.',
         epilog='exit status: 0 ok, 1 optimization failed or infeasible, 2 bad input, '
-        '130/143 interrupted (SIGINT/SIGTERM)',
+        '4 disk full, 130/143 interrupted (SIGINT/SIGTERM)',
     )
     parser.add_argument('--debug', action='store_true', help=debug_help)
     sub = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
@@ -602,14 +604,20 @@ def main(argv=None):
         if args.debug:
             raise
         return _fail(err)
-    except OSError as err:  # an output path that could not be written after all
-        if args.debug:
+    except (DiskFull, OSError, sqlite3.OperationalError) as err:
+        if args.debug or not (isinstance(err, OSError) or is_disk_full(err)):
             raise
-        where = f': {err.filename!r}' if err.filename else ''
+        where = f' {err.filename!r}' if getattr(err, 'filename', None) else ''
+        if is_disk_full(err):  # one line, status 4: what was kept and how to go on
+            text = err if isinstance(err, DiskFull) else f'disk full: cannot write{where}: '
+            text = text if isinstance(err, DiskFull) else text + (err.strerror or str(err))
+            print(f'scmdao: {" ".join(str(text).split())}', file=sys.stderr)
+            return DiskFull.exit_code
+        where = f': {err.filename!r}' if err.filename else ''  # an output path after all
         return _fail(f'cannot write{where}: {err.strerror or err}')
     except RunInterrupted as err:
         out = getattr(err, 'out_dir', None)
-        more = (
+        more = getattr(err, 'detail', None) or (
             f'; every recorded case is kept in {out}, its summary.json says interrupted'
             if out is not None
             else ''

@@ -22,7 +22,9 @@ swallowed and the run would go on with the interrupted result. `interruptible` t
 ``om.AnalysisError``: no driver records it as a failed point and carries on, and no
 ``except Exception`` catches it. The study and map runners catch it, close the recorder and write
 ``summary.json`` with ``status: "interrupted"``; the command line exits with 128 + the signal
-number (130 for SIGINT, 143 for SIGTERM).
+number (130 for SIGINT, 143 for SIGTERM). A finished run writes its result inside `deferred`:
+once its summary says it is complete, a signal may stop what comes after (the plots) but never
+rewrites it.
 """
 
 import contextlib
@@ -63,6 +65,7 @@ class _State:
     signum = None  # the first signal received while active
     depth = 0  # CasADi calls in progress
     active = 0  # nesting of `interruptible`
+    deferred = 0  # nesting of `deferred`
     saved = None  # the handlers replaced
 
 
@@ -83,9 +86,35 @@ def check():
 def _handler(signum, frame):
     if _state.signum is None:
         _state.signum = signum
+    if _state.deferred > 0:
+        return  # `deferred` raises at the end of its block
     if _state.depth > 0:
         raise _StopSolver
     raise RunInterrupted(_state.signum)
+
+
+@contextlib.contextmanager
+def deferred():
+    """
+    Run the body to its end even if a signal arrives: the signal is raised after it.
+
+    For what must be written whole once begun (a finished run's summary and what says it is
+    final). A signal that arrives in the body raises `RunInterrupted` when the body ends, unless
+    the run was stopping already (a signal before the body). Outside `interruptible` it does
+    nothing.
+
+    Yields
+    ------
+    None
+    """
+    before = _state.signum
+    _state.deferred += 1
+    try:
+        yield
+    finally:
+        _state.deferred -= 1
+    if before is None and _state.deferred == 0:
+        check()
 
 
 _original_call = ca.Function.__call__

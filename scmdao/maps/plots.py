@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scmdao.core.output import save_figure
 from scmdao.maps.reader import best_point, best_points, read_map
 
 _FAIL_MARKERS = {
@@ -87,7 +88,7 @@ def _finish(fig, ax, xl, yl, title, path):
     ax.legend(loc='upper right', fontsize=7, framealpha=0.85)
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=120)
+        save_figure(fig, path, dpi=120)
     return fig
 
 

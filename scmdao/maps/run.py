@@ -23,12 +23,23 @@ import openmdao.api as om
 from scmdao.core.errors import InputError, integer, number, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
+from scmdao.core.output import (
+    PLOTS_NOTE,
+    DiskFull,
+    is_disk_full,
+    reason,
+    try_write_text,
+    write_final,
+)
 from scmdao.core.parallel import world_comm
 from scmdao.core.recording import check_recorder, new_recording_dir, stamp_recorders
 from scmdao.maps.model import MapError, build_map_problem, map_grid, map_max_times
 from scmdao.maps.plots import write_map_plots
 from scmdao.maps.reader import best_points, map_files, map_recorder_stems, read_map, read_points
 from scmdao.problem.case import case_hash, check_case
+
+#: The plots of a map (made from its recorder alone).
+PLOTS = ('map_range.png', 'map_maneuver_time.png', 'map_feasible.png')
 
 
 def _fmt_time(s):
@@ -326,7 +337,9 @@ def _map_locked(
     if err is not None:
         raise err
     # everything is checked and the run owns the directory: clear the earlier run's files
-    new_recording_dir(out, comm, clear=not resume, stale=('summary.json', 'map.json'))
+    new_recording_dir(
+        out, comm, clear=not resume, stale=('summary.json', 'map.json', *PLOTS, PLOTS_NOTE)
+    )
     wall = 0.0
     if todo == []:  # resumed, and every point was recorded already
         if rank != 0:
@@ -358,7 +371,7 @@ def _map_locked(
             flush=True,
         )
     t0 = time.perf_counter()
-    interrupted = None
+    interrupted = full = None
     try:
         # final_setup creates the recorder file (removing any file of that name): stamp after it
         prob.final_setup()
@@ -366,9 +379,39 @@ def _map_locked(
         prob.run_driver()
     except RunInterrupted as err:
         interrupted = err
+    except Exception as err:
+        if not is_disk_full(err):
+            raise
+        full = err  # every point recorded before is committed
     finally:
         prob.cleanup()  # closes the recorder: every point recorded so far stays readable
     wall = time.perf_counter() - t0
+    if full is not None and rank == 0:
+        n = _n_recorded(cases_sql, parts=False)
+        if n == 0:  # the disk filled while the recorder was set up: it holds nothing
+            for f in out.glob('cases.sql*'):  # (the parts of a resumed map are kept)
+                f.unlink()
+        again = _resume_command(case, out, xs, ys, x_name, y_name, max_times)
+        if n == 0 and resumed is None:
+            again = again.removesuffix(' --resume')
+        s = {
+            'case': case.name,
+            'status': 'disk_full',
+            'error': reason(full),
+            'n_points': int(xs.size * ys.size),
+            'n_recorded_points': n,
+            'resume': again,
+        }
+        wrote = try_write_text(out / 'summary.json', json.dumps(s, indent=2))
+        raise DiskFull(
+            f'disk full ({reason(full)}) in {out}: '
+            + (f'the {n} points recorded are kept; ' if n else 'no point was recorded; ')
+            + ('summary.json says disk_full' if wrote else 'no summary.json could be written')
+            + f'; free some space, then: {s["resume"]}',
+            out,
+        )
+    if full is not None:
+        raise DiskFull(f'disk full: {reason(full)}', out)
     if interrupted is not None:
         if rank == 0:
             n = _n_recorded(cases_sql)
@@ -385,7 +428,7 @@ def _map_locked(
             }
             if resumed is not None:
                 s['resumed_from'] = resumed
-            (out / 'summary.json').write_text(json.dumps(s, indent=2))
+            try_write_text(out / 'summary.json', json.dumps(s, indent=2))
             interrupted.summary, interrupted.out_dir = s, out
         raise interrupted
     if parallel:
@@ -408,6 +451,14 @@ def _complete(case, out, cases_sql, wall, comm, resumed):
     )
     if resumed is not None:
         summary['resumed_from'] = resumed
-    (out / 'map.json').write_text(json.dumps(summary, indent=1))
-    summary['plots'] = [str(p) for p in write_map_plots(cases_sql, out, data=data)]
+    plots = write_final(
+        out,
+        [(out / 'map.json', json.dumps(summary, indent=1))],
+        lambda: write_map_plots(cases_sql, out, data=data),
+        list(PLOTS),
+        f'scmdao plot {cases_sql}',
+        [],
+    )
+    summary['plots'] = [str(p) for p in plots]
+    summary['out_dir'] = str(out)
     return summary

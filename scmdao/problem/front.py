@@ -20,9 +20,9 @@ Writes ``OUT/front.json``, ``OUT/front.md``, ``OUT/front.png`` and one directory
 
 import copy
 import json
-from pathlib import Path
 
 from scmdao.core.errors import InputError, writable_dir
+from scmdao.core.output import save_figure, write_text_atomic
 from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
 from scmdao.problem.case import COMMON_DRIVER_KEYS
 
@@ -159,8 +159,8 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
             s = run(_point(case, r['max_time_s'], case.design, 'global', driver), sub, quiet)
             runs.append(_row(r['max_time_s'], 'global', s, sub))
         rows = _best(values, runs)
-    (out / 'front.json').write_text(json.dumps({'front': rows, 'runs': runs}, indent=2))
-    (out / 'front.md').write_text(front_markdown(case.name, rows))
+    write_text_atomic(out / 'front.json', json.dumps({'front': rows, 'runs': runs}, indent=2))
+    write_text_atomic(out / 'front.md', front_markdown(case.name, rows))
     plot_front(rows, out / 'front.png', title=f'{case.name}: range against T_max')
     return rows
 
@@ -288,5 +288,5 @@ def plot_front(rows, path, title=''):
     ax.grid(True, alpha=0.3)
     ax.legend(loc='lower right')
     fig.tight_layout()
-    fig.savefig(Path(path), dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)

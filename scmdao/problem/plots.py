@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scmdao.core.output import save_figure
 from scmdao.core.recording import case_stage, driver_cases
 from scmdao.core.violation import bound_array, constraint_margin
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
@@ -538,7 +539,7 @@ def plot_history(cases_sql, path=None):
     axs[-1].set_xlim(-0.5, it[-1] + 0.5)
     axs[-1].xaxis.set_major_locator(MaxNLocator(integer=True))
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110)
     return fig, data
 
 
@@ -1033,7 +1034,7 @@ def plot_configuration(cases_sql, path=None):
         ax.set_xlim(-_SECTION_WIDTH * top, _SECTION_WIDTH * top)
     axs[1, 0].set_xlabel('x aft of the nose (m)')
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110)
     return fig, data
 
 

@@ -19,6 +19,15 @@ from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
+from scmdao.core.output import (
+    PLOTS_NOTE,
+    DiskFull,
+    is_disk_full,
+    reason,
+    try_write_text,
+    write_final,
+    write_text_atomic,
+)
 from scmdao.core.parallel import world_comm
 from scmdao.core.recording import (
     add_recorders,
@@ -40,6 +49,8 @@ from scmdao.trim.solve import TrimError, trim
 
 #: Constraint tolerance (in each constraint's own units) for a study to count as a success.
 FEASIBILITY_TOL = 1e-6
+#: The plots of a study (made from its recorder alone).
+PLOTS = ('history.png', 'configuration.png')
 
 
 def performance(design, env, opts=DEFAULT_OPTIONS):
@@ -221,7 +232,7 @@ def _fmt(v, spec='.4f'):
 
 def write_report(summary, path):
     """
-    Write the study's tables as Markdown.
+    Write the study's tables as Markdown (whole or not at all).
 
     Parameters
     ----------
@@ -229,6 +240,23 @@ def write_report(summary, path):
         Output of `summarize`.
     path : str or Path
         The ``report.md`` to write.
+    """
+    write_text_atomic(path, report_text(summary))
+
+
+def report_text(summary):
+    """
+    The study's tables as Markdown: the text of ``report.md``.
+
+    Parameters
+    ----------
+    summary : dict
+        Output of `summarize`.
+
+    Returns
+    -------
+    str
+        The report.
     """
     s = summary
     nom = dict(nominal_design())
@@ -314,7 +342,7 @@ def write_report(summary, path):
         f'trim {_fmt(tc["relative_difference"], ".2e")}).',
         '',
     ]
-    Path(path).write_text('\n'.join(lines))
+    return '\n'.join(lines)
 
 
 #: The post-optimal sensitivities of the report: summary key, label, units.
@@ -433,8 +461,8 @@ def _keep_as_part(out):
     return part.name
 
 
-def _interrupted_summary(case, out, err, wall, resumed):
-    """The summary of a run stopped by a signal: what is recorded and how to go on."""
+def _stopped_summary(case, out, wall, resumed, status='interrupted', **why):
+    """The summary of a run stopped by a signal or a full disk: what is recorded, how to go on."""
     rec = out / 'cases.sql'
     last = None
     n = count_driver_cases(rec) if rec.is_file() else 0
@@ -447,8 +475,8 @@ def _interrupted_summary(case, out, err, wall, resumed):
     s = {
         'case': case.name,
         'description': case.description,
-        'status': 'interrupted',
-        'signal': signal.Signals(err.signum).name,
+        'status': status,
+        **why,
         'success': False,
         'n_recorded_cases': n,
         'last_recorded': last,
@@ -549,7 +577,9 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
         _set_start(prob, out / 'cases.sql', start[1])  # checked before anything is renamed
         resumed = {'file': _keep_as_part(out), 'case': start[0]}
     # the run owns the directory and everything is checked: now clear the earlier run's files
-    new_recording_dir(out, comm, clear=True, stale=('summary.json', 'report.md'))
+    new_recording_dir(
+        out, comm, clear=True, stale=('summary.json', 'report.md', *PLOTS, PLOTS_NOTE)
+    )
     add_recorders(prob.driver, om.SqliteRecorder(str(out / 'cases.sql')))
     devnull = None
     if not quiet:
@@ -557,7 +587,7 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
         devnull = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
         add_recorders(prob.driver, ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
     t0 = time.perf_counter()
-    error = interrupted = None
+    error = interrupted = full = None
     try:
         prob.final_setup()
         stamp_recorders(out, comm, kind, case)
@@ -572,25 +602,65 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
         prob.driver.result.success = False
     except RunInterrupted as err:
         interrupted = err
+    except Exception as err:
+        if not is_disk_full(err):
+            raise
+        full = err  # every case recorded before is committed: sqlite rolls back the one that failed
     finally:
         prob.cleanup()  # closes the recorder: every case recorded so far stays readable
         if devnull is not None:
             devnull.close()
     wall = time.perf_counter() - t0
+    if full is not None:
+        raise _disk_full(case, out, full, wall, resumed, rank)
+    done = []  # the summary's path once the result is final: no summary may replace it
     if interrupted is None:
         try:
-            return _finish(prob, case, out, opts, wall, error, resumed, comm)
+            return _finish(prob, case, out, opts, wall, error, resumed, comm, done)
         except RunInterrupted as err:
+            if done:
+                raise
             interrupted = err
     if rank == 0:
-        s = _interrupted_summary(case, out, interrupted, wall, resumed)
-        (out / 'summary.json').write_text(json.dumps(s, indent=2))
+        s = _stopped_summary(
+            case, out, wall, resumed, signal=signal.Signals(interrupted.signum).name
+        )
+        try_write_text(out / 'summary.json', json.dumps(s, indent=2))
         interrupted.summary, interrupted.out_dir = s, out
     raise interrupted
 
 
-def _finish(prob, case, out, opts, wall, error, resumed, comm):
-    """Summary, report and plots of a run whose driver has returned."""
+def _disk_full(case, out, err, wall, resumed, rank):
+    """
+    The `DiskFull` of a study whose disk filled up, after writing what it can.
+
+    Every case recorded before is readable. A recorder left without a case (the disk filled
+    while it was set up) is removed, and the file a resume had kept as a part is put back; the
+    summary (``status: "disk_full"``) is written if the disk lets it.
+    """
+    rec = out / 'cases.sql'
+    if rank != 0:
+        return DiskFull(f'disk full: {reason(err)}', out)
+    n = count_driver_cases(rec) if rec.is_file() else 0
+    if n == 0:
+        rec.unlink(missing_ok=True)
+        if resumed is not None:
+            (out / resumed['file']).rename(rec)
+    s = _stopped_summary(case, out, wall, resumed, status='disk_full', error=reason(err))
+    if n == 0 and resumed is None:  # nothing to resume from: the same run again
+        s['resume'] = s['resume'].removesuffix(' --resume')
+    wrote = try_write_text(out / 'summary.json', json.dumps(s, indent=2))
+    kept = f'the {n} cases recorded are kept in {rec}' if n else 'no case was recorded'
+    return DiskFull(
+        f'disk full ({reason(err)}) in {out}: {kept}; '
+        + ('summary.json says disk_full' if wrote else 'no summary.json could be written')
+        + f'; free some space, then: {s["resume"]}',
+        out,
+    )
+
+
+def _finish(prob, case, out, opts, wall, error, resumed, comm, done):
+    """Summary, report and plots of a run whose driver has returned (`write_final`)."""
     parallel = comm is not None
     rank = comm.rank if parallel else 0
     per_rank = None
@@ -619,17 +689,20 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm):
         summary['error'] = error
         summary['performance'] = {k: None for k in summary['performance']}
         summary['constraints'] = {}
-    (out / 'summary.json').write_text(json.dumps(summary, indent=2))
-    write_report(summary, out / 'report.md')
-    try:
-        # history.png and configuration.png from cases.sql; a plot never costs the summary
-        from scmdao.problem.plots import write_plots
+    from scmdao.problem.plots import write_plots
 
-        write_plots(out / 'cases.sql', out)
-    except Exception as err:
-        import sys
-
-        print(f'scmdao: warning: could not write the plots in {out}: {err!r}', file=sys.stderr)
+    # history.png and configuration.png from cases.sql; a plot never costs the summary
+    write_final(
+        out,
+        [
+            (out / 'summary.json', json.dumps(summary, indent=2)),
+            (out / 'report.md', report_text(summary)),
+        ],
+        lambda: write_plots(out / 'cases.sql', out),
+        list(PLOTS),
+        f'scmdao plot {out / "cases.sql"}',
+        done,
+    )
     return summary
 
 
@@ -707,7 +780,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
                     'interrupted_point': str(sub),
                     'points_done': rows,
                 }
-                (out / 'summary.json').write_text(json.dumps(done, indent=2))
+                try_write_text(out / 'summary.json', json.dumps(done, indent=2))
                 err.out_dir = out
             raise
         if comm is not None:
@@ -755,7 +828,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
     rows.sort(key=lambda q: order[q['max_time_s']])
     if rank != 0:
         return rows
-    (out / 'sweep.json').write_text(json.dumps(rows, indent=2))
+    write_text_atomic(out / 'sweep.json', json.dumps(rows, indent=2))
     lines = [
         f'# {case.name}: optimal range against the maneuver time limit',
         '',
@@ -769,5 +842,5 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
             f'{_fmt(r["range_m"], ".1f")} | {_fmt(r["maneuver_time_s"], ".3f")} | '
             f'{_fmt(d.get("cavitator_diameter"), ".4f")} | {_fmt(d.get("speed"), ".2f")} |'
         )
-    (out / 'sweep.md').write_text('\n'.join(lines) + '\n')
+    write_text_atomic(out / 'sweep.md', '\n'.join(lines) + '\n')
     return rows
