@@ -618,7 +618,9 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
         try:
             return _finish(prob, case, out, opts, wall, error, resumed, comm, done)
         except RunInterrupted as err:
-            if done:
+            if done:  # the summary is final (a second signal may have cut the note short)
+                err.out_dir = out
+                err.detail = getattr(err, 'detail', None) or f'; {done[0]} is complete and final'
                 raise
             interrupted = err
     if rank == 0:
