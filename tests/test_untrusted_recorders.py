@@ -13,6 +13,7 @@ import pickle
 import shutil
 import sqlite3
 import subprocess
+import warnings
 import zlib
 from pathlib import Path
 
@@ -183,8 +184,10 @@ def test_openmdaos_own_components_and_solvers_record_only_allowed_pickles(tmp_pa
     rec = om.SqliteRecorder(str(tmp_path / 'cases.sql'))
     p.driver.add_recorder(rec)
     p.add_recorder(rec)
-    p.setup()
-    p.run_driver()
+    with warnings.catch_warnings():  # units into a unitless balance, an atomic solver group
+        warnings.simplefilter('ignore')
+        p.setup()
+        p.run_driver()
     p.record('final')
     p.cleanup()
     validate_recorder(tmp_path / 'cases.sql')
