@@ -3,6 +3,7 @@
 import argparse
 import json
 import os
+import sqlite3
 import sys
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from scmdao.core.errors import InputError
 from scmdao.core.interrupt import RunInterrupted
+from scmdao.core.output import DiskFull, is_disk_full
 from scmdao.maneuver import DEFAULT_INTERVALS
 
 
@@ -184,7 +186,7 @@ def _map(args):
             f'{s["x_name"]} = {u[s["x_name"]]:g}, {s["y_name"]} = {u[s["y_name"]]:g} '
             f'(T_mocp = {u["maneuver_time"]:.3f} s)'
         )
-    out = Path(s['plots'][0]).parent
+    out = Path(s['out_dir'])
     print(
         f'wrote {out}/map.json, {", ".join(Path(p).name for p in s["plots"])}, '
         f'{", ".join(s["recorder_files"])}'
@@ -250,7 +252,8 @@ def _plot(args):
         writable_dir('--out', args.out)
     kind = info.get('kind')
     if kind is None:  # recorded without identity: by an older scmdao, or by another program
-        kind = 'map' if is_map_recording(cases_sql) else _legacy_study(cases_sql)
+        kind = 'map' if is_map_recording(cases_sql) else 'study'
+    _check_contents(cases_sql, kind, is_map_recording)  # an identity can be forged
     paths = (
         write_map_plots(cases_sql, args.out) if kind == 'map' else write_plots(cases_sql, args.out)
     )
@@ -259,11 +262,17 @@ def _plot(args):
     return 0
 
 
-def _legacy_study(cases_sql):
-    """'study' if a recorder without identity holds scmdao's variables, else refuse it."""
+def _check_contents(cases_sql, kind, is_map_recording):
+    """Refuse a recorder whose cases are not those of scmdao's model of its kind."""
     from scmdao.core.recording import driver_cases
     from scmdao.geometry.design import DESIGN_VARIABLES
 
+    if (kind == 'map') != is_map_recording(cases_sql):
+        raise InputError(
+            f'plot {str(cases_sql)!r} says it holds a {kind} but its cases are not '
+            f'{"the points of a map" if kind == "map" else "those of a study"}; allowed: a '
+            f'recorder of scmdao run or scmdao map'
+        )
     _, cases = driver_cases(cases_sql)
     first = cases[0]
     names = set(first.outputs or ()) | set(first.inputs or ())
@@ -272,7 +281,6 @@ def _legacy_study(cases_sql):
             f'plot {str(cases_sql)!r} holds the cases of another problem (no range nor design '
             f"variables of scmdao's model); allowed: a recorder of scmdao run or scmdao map"
         )
-    return 'study'
 
 
 def _n2(args):
@@ -451,7 +459,7 @@ def main(argv=None):
         prog='scmdao',
         description='Configuration optimization of a supercavitating vehicle with OpenMDAO.',
         epilog='exit status: 0 ok, 1 optimization failed or infeasible, 2 bad input, '
-        '130/143 interrupted (SIGINT/SIGTERM)',
+        '4 disk full, 130/143 interrupted (SIGINT/SIGTERM)',
     )
     parser.add_argument('--debug', action='store_true', help=debug_help)
     sub = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
@@ -596,14 +604,20 @@ def main(argv=None):
         if args.debug:
             raise
         return _fail(err)
-    except OSError as err:  # an output path that could not be written after all
-        if args.debug:
+    except (DiskFull, OSError, sqlite3.OperationalError) as err:
+        if args.debug or not (isinstance(err, OSError) or is_disk_full(err)):
             raise
-        where = f': {err.filename!r}' if err.filename else ''
+        where = f' {err.filename!r}' if getattr(err, 'filename', None) else ''
+        if is_disk_full(err):  # one line, status 4: what was kept and how to go on
+            text = err if isinstance(err, DiskFull) else f'disk full: cannot write{where}: '
+            text = text if isinstance(err, DiskFull) else text + (err.strerror or str(err))
+            print(f'scmdao: {" ".join(str(text).split())}', file=sys.stderr)
+            return DiskFull.exit_code
+        where = f': {err.filename!r}' if err.filename else ''  # an output path after all
         return _fail(f'cannot write{where}: {err.strerror or err}')
     except RunInterrupted as err:
         out = getattr(err, 'out_dir', None)
-        more = (
+        more = getattr(err, 'detail', None) or (
             f'; every recorded case is kept in {out}, its summary.json says interrupted'
             if out is not None
             else ''
