@@ -167,7 +167,23 @@ def _compiled_locals(blocks, name):
             sparsity[b.function.name()] = [_pattern(jsp), _pattern(hsp)]
         return functions, sparsity
 
-    return compiled_from([b.function for b in blocks], name, build, tag=_derivation_tag())
+    def check(table, sparsity):
+        # what a cache entry must hold for the assembly: both derivatives of every block, and
+        # sparsities of their sizes (a sidecar that does not fit is rebuilt, not trusted)
+        for b in blocks:
+            n = b.function.name()
+            jsp, hsp = (_sparsity(s) for s in sparsity[n])
+            n_v, n_f = b.function.size1_in(0), b.function.size1_out(0)
+            if jsp.shape != (n_f, n_v) or hsp.shape != (n_v, n_v):
+                raise ValueError(f'the sparsities of {n} are not of its sizes')
+            if table[f'{n}_jac'].nnz_out(0) != jsp.nnz():
+                raise ValueError(f'{n}_jac does not return the nonzeros of its sparsity')
+            if table[f'{n}_hess'].nnz_out(0) != hsp.nnz():
+                raise ValueError(f'{n}_hess does not return the nonzeros of its sparsity')
+
+    return compiled_from(
+        [b.function for b in blocks], name, build, tag=_derivation_tag(), check=check
+    )
 
 
 #: The layout of the library's functions and of its sidecar (`_compiled_locals`'s ``build``);
