@@ -10,6 +10,8 @@ import numpy as np
 
 from scmdao.core.errors import InputError
 from scmdao.core.interrupt import RunInterrupted
+from scmdao.core.paths import default_out, inside
+from scmdao.core.work import check
 from scmdao.maneuver import DEFAULT_INTERVALS
 
 
@@ -99,7 +101,7 @@ def _run(args):
     from scmdao.problem.case import load_case
 
     case = load_case(args.case)
-    out = args.out or os.path.join('out', case.name)
+    out = args.out or default_out(case.name)
     writable_dir('--out', out)  # checked before the model is imported (run_study checks again)
     if args.n2_dir is not None:
         writable_dir('--n2-dir', args.n2_dir)
@@ -114,7 +116,9 @@ def _run(args):
                 f'study (resume one point with scmdao run on a case of that T_max)'
             )
 
-        rows = run_sweep(case, out, quiet=args.quiet, n2_dir=args.n2_dir, reports=args.reports)
+        rows = run_sweep(
+            case, out, args.quiet, args.n2_dir, reports=args.reports, allow_large=args.yes
+        )
         from scmdao.core.parallel import world_comm
 
         world = world_comm()
@@ -130,6 +134,7 @@ def _run(args):
         n2_dir=args.n2_dir,
         resume=args.resume,
         reports=args.reports,
+        allow_large=args.yes,
     )
     if s is None:  # an MPI rank other than 0: rank 0 reports
         return 0
@@ -167,6 +172,7 @@ def _map(args):
         procs_per_model=args.procs_per_model,
         resume=args.resume,
         reports=args.reports,
+        allow_large=args.yes,
         **ranges,
     )
     if s is None:  # an MPI rank other than 0
@@ -206,7 +212,8 @@ def _maneuver(args):
     intervals = args.intervals
     if intervals is None:
         intervals = man.get('intervals', DEFAULT_INTERVALS)
-    out = writable_dir('--out', args.out or os.path.join('out', f'{case.name}_maneuver'))
+    check('intervals', intervals, '--intervals', allow_large=args.yes)
+    out = writable_dir('--out', args.out or default_out(case.name, '_maneuver'))
     from scmdao.maneuver.transcription import ManeuverError
 
     with locked(out), interruptible():
@@ -221,10 +228,10 @@ def _maneuver(args):
         except ManeuverError as err:  # no start could be solved at all (no level trim, time)
             print(f'scmdao: {case.name}: {" ".join(str(err).split())}', file=sys.stderr)
             return 1
-        save_result(r, out / 'maneuver.json')
+        save_result(r, inside(out, 'maneuver.json'))
         plot_maneuver(
             r,
-            out / 'maneuver.png',
+            inside(out, 'maneuver.png'),
             title=f'{case.name}: {heading:g} deg heading change, T = {r.time:.3f} s ({r.status})',
         )
         print(
@@ -411,13 +418,15 @@ def _front(args):
             f'{args.case}: case {case.name!r} has no maneuver constraint; allowed: a case with '
             '[constraints] maneuver = {...}'
         )
-    out = args.out or os.path.join('out', f'{case.name}_front')
+    out = args.out or default_out(case.name, '_front')
     from scmdao.core.errors import writable_dir
 
     writable_dir('--out', out)
     from scmdao.problem.front import run_front
 
-    rows = run_front(case, out, values, quiet=args.quiet, fallback=not args.no_fallback)
+    rows = run_front(
+        case, out, values, args.quiet, fallback=not args.no_fallback, allow_large=args.yes
+    )
     print((Path(out) / 'front.md').read_text())
     print(f'wrote {out}/front.json, {out}/front.md, {out}/front.png and one directory per run')
     return 0 if any(r['success'] for r in rows) else 1
@@ -447,6 +456,13 @@ def main(argv=None):
     # does not reset the value that ``scmdao --debug run ...`` set
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument('--debug', action='store_true', default=argparse.SUPPRESS, help=debug_help)
+    large = argparse.ArgumentParser(add_help=False)  # the commands that start long runs
+    large.add_argument(
+        '--yes',
+        action='store_true',
+        help='start a run above a soft limit of its size (grid, intervals, sweep, front, '
+        'samples; docs/studies.md, "Limits"), after its estimate of time and memory',
+    )
     parser = _Parser(
         prog='scmdao',
         description='Configuration optimization of a supercavitating vehicle with OpenMDAO.',
@@ -473,7 +489,7 @@ def main(argv=None):
     p.add_argument('--json', default=None, help='also write the trim to this JSON file')
     p.set_defaults(func=_trim)
     p = sub.add_parser(
-        'run', parents=[common], help='run a study: driver, recorder, summary, report, N2'
+        'run', parents=[common, large], help='run a study: driver, recorder, summary, report, N2'
     )
     p.add_argument('case', help='case file (TOML)')
     p.add_argument('--out', default=None, help='output directory (default out/<case>)')
@@ -489,7 +505,7 @@ def main(argv=None):
     p.set_defaults(func=_run)
     p = sub.add_parser(
         'map',
-        parents=[common],
+        parents=[common, large],
         help='design-space map over two design variables: range, T_mocp, feasible regions '
         '(in parallel under mpiexec)',
     )
@@ -532,7 +548,9 @@ def main(argv=None):
     p.add_argument('--reports', action='store_true', help=reports_help)
     p.set_defaults(func=_map)
     p = sub.add_parser(
-        'maneuver', parents=[common], help="minimum-time heading change of a case's start design"
+        'maneuver',
+        parents=[common, large],
+        help="minimum-time heading change of a case's start design",
     )
     p.add_argument('case', help='case file (TOML)')
     p.add_argument(
@@ -565,7 +583,7 @@ def main(argv=None):
     p.set_defaults(func=_plot)
     p = sub.add_parser(
         'front',
-        parents=[common],
+        parents=[common, large],
         help='range against T_max: the epsilon-constraint sweep, continued both ways',
     )
     p.add_argument('case', help='case file (TOML) with a maneuver constraint')

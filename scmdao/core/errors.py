@@ -10,6 +10,7 @@ raise it. `InputError` is a ``ValueError``; `InputTypeError` (a value of the wro
 import math
 import numbers
 import os
+import reprlib
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,31 @@ class InputError(ValueError):
 
 class InputTypeError(InputError, TypeError):
     """An input of the wrong type (a string where a number is needed, ...)."""
+
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxstring, _REPR.maxother = 3, 80, 80
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 6
+
+
+def shown(value):
+    """
+    The value as a message shows it: its ``repr``, shortened (long strings, deep nesting).
+
+    Parameters
+    ----------
+    value : object
+        Any value (its ``repr`` may even raise).
+
+    Returns
+    -------
+    str
+        At most a few hundred characters.
+    """
+    try:
+        return _REPR.repr(value)
+    except Exception:  # a repr that fails
+        return f'<{type(value).__name__}>'
 
 
 def is_number(value):
@@ -51,11 +77,11 @@ def number(key, value, positive=False, minimum=None, maximum=None, error=InputEr
         The value.
     """
     if not is_number(value):
-        raise InputTypeError(f'{key} = {value!r} must be a number')
+        raise InputTypeError(f'{key} = {shown(value)} must be a number')
     try:
         v = float(value)
     except (OverflowError, ValueError):
-        raise error(f'{key} = {value!r} must be a finite number') from None
+        raise error(f'{key} = {shown(value)} must be a finite number') from None
     if not math.isfinite(v):
         raise error(f'{key} = {v} must be finite')
     if positive and v <= 0.0:
@@ -89,7 +115,7 @@ def integer(key, value, minimum=None, error=InputError):
     """
     if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
         more = f' >= {minimum}' if minimum is not None else ''
-        raise InputTypeError(f'{key} = {value!r} must be an integer{more}')
+        raise InputTypeError(f'{key} = {shown(value)} must be an integer{more}')
     v = int(value)
     if minimum is not None and v < minimum:
         raise error(f'{key} = {v} must be an integer >= {minimum}')
@@ -117,7 +143,7 @@ def writable_dir(option, path):
     InputError
         If it is a file, lies below a file, or cannot be written.
     """
-    p = Path(path)
+    p = Path(_path(option, path))
     if str(path) == '':
         raise InputError(f'{option} = {str(path)!r} must name a directory')
     if p.exists() and not p.is_dir():
@@ -132,6 +158,16 @@ def writable_dir(option, path):
     if not os.access(q, os.W_OK | os.X_OK) or _read_only_fs(q):
         raise InputError(f'{option} {str(p)!r} cannot be written ({str(q)!r} is read-only)')
     return p
+
+
+def _path(option, path):
+    """A path given as a string or path-like without a NUL byte, else `InputError`."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputTypeError(f'{option} = {shown(path)} must be a path (a string or a Path)')
+    text = os.fspath(path)
+    if not isinstance(text, str) or '\x00' in text:
+        raise InputError(f'{option} = {shown(text)} is not a path; allowed: text without NUL bytes')
+    return text
 
 
 def _read_only_fs(path):
@@ -158,7 +194,7 @@ def writable_file(option, path):
     Path
         The file.
     """
-    p = Path(path)
+    p = Path(_path(option, path))
     if str(path) == '' or p.is_dir():
         raise InputError(f'{option} {str(p)!r} is a directory, not a file')
     parent = p.parent

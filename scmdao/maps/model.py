@@ -18,6 +18,7 @@ from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError
 from scmdao.core.parallel import check_procs_per_model, setup_problem
 from scmdao.core.recording import add_recorders, problem_options
+from scmdao.core.work import check
 from scmdao.geometry.design import DESIGN_INPUTS, DESIGN_VARIABLES
 from scmdao.maneuver.solve import DEFAULT_INTERVALS
 from scmdao.maps.driver import MapDriver
@@ -171,6 +172,8 @@ def build_map_problem(
         raise MapError(f'max_times = {max_times} must be a non-empty list of times > 0 s')
 
     check_procs_per_model(procs_per_model)
+    n_points = np.size(x_values) * np.size(y_values)
+    check('map_points', n_points, 'grid points (x_values by y_values)', hard_only=True)
     prob = om.Problem(name=name or f'{case.name}_map', comm=comm, **problem_options(reports))
     model = prob.model
     # the grid's size, recorded with every point: a reader can tell an incomplete map

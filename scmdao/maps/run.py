@@ -24,7 +24,9 @@ from scmdao.core.errors import InputError, integer, number, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
 from scmdao.core.parallel import world_comm
+from scmdao.core.paths import check_outputs, default_out, inside
 from scmdao.core.recording import check_recorder, new_recording_dir, stamp_recorders
+from scmdao.core.work import check, estimate
 from scmdao.maps.model import MapError, build_map_problem, map_grid, map_max_times
 from scmdao.maps.plots import write_map_plots
 from scmdao.maps.reader import best_points, map_files, map_recorder_stems, read_map, read_points
@@ -140,6 +142,7 @@ def run_map(
     y_range=None,
     resume=False,
     reports=False,
+    allow_large=False,
 ):
     """
     Evaluate, record, read back and plot a design-space map of a case.
@@ -168,6 +171,9 @@ def run_map(
         the recorder is of another case, or of another grid, map variables or T_max limits.
     reports : bool
         Write OpenMDAO's reports (`scmdao.core.recording.REPORTS`) under the output directory.
+    allow_large : bool
+        Allow a grid (or the case's maneuver intervals) above its soft limit
+        (`scmdao.core.work`; ``--yes``): the estimate is printed before the map starts.
 
     Returns
     -------
@@ -185,7 +191,15 @@ def run_map(
     """
     check_case(case)
     comm = world_comm()
-    xs, ys = map_grid(case, x_name, y_name, *grid, x_range=x_range, y_range=y_range)
+    if not (isinstance(grid, (tuple, list)) and len(grid) == 2):
+        raise MapError(f'grid = {grid!r:.80} must be a pair (nx, ny) of integers >= 2')
+    nx, ny = (integer(f'grid size {a}', n, minimum=2, error=MapError) for a, n in zip('xy', grid))
+    ranks = comm.size if comm is not None else 1
+    check('map_points', nx * ny, f'--grid {nx}x{ny} (points)', allow_large, ranks=ranks)
+    if 'intervals' in (case.maneuver or {}):
+        key = 'constraints.maneuver.intervals'
+        check('intervals', case.maneuver['intervals'], key, allow_large)
+    xs, ys = map_grid(case, x_name, y_name, nx, ny, x_range=x_range, y_range=y_range)
     if max_times is not None:
         if isinstance(max_times, (str, bytes)) or not hasattr(max_times, '__len__'):
             raise MapError(f'--tmax {max_times!r} must be a list of times > 0 s, e.g. 5.5,4.5')
@@ -197,7 +211,8 @@ def run_map(
         raise MapError(
             f'--procs-per-model {procs_per_model} must divide the number of MPI ranks ({comm.size})'
         )
-    out = writable_dir('--out', out_dir or Path('out') / f'{case.name}_map')
+    out = writable_dir('--out', out_dir or default_out(case.name, '_map'))
+    check_outputs(out, ('cases.sql', 'summary.json', 'map.json'))
     with locked(out, comm), interruptible():
         return _map_locked(
             case,
@@ -353,6 +368,7 @@ def _map_locked(
         reports=out if reports else False,
     )
     if rank == 0 and not quiet:
+        ranks = comm.size if parallel else 1
         where = f'on {comm.size} MPI ranks' if parallel else 'serially'
         more = (
             f'; resumed: {resumed["n_points_recorded_before"]} recorded, {len(todo)} to go'
@@ -360,7 +376,8 @@ def _map_locked(
             else ''
         )
         print(
-            f'{case.name}: map of {x_name} x {y_name}, {xs.size} x {ys.size} points, {where}{more}',
+            f'{case.name}: map of {x_name} x {y_name}, {xs.size} x {ys.size} points, {where}{more}'
+            f'; {estimate("map_points", len(todo or ()) or xs.size * ys.size, ranks)}',
             flush=True,
         )
     t0 = time.perf_counter()
@@ -391,7 +408,7 @@ def _map_locked(
             }
             if resumed is not None:
                 s['resumed_from'] = resumed
-            (out / 'summary.json').write_text(json.dumps(s, indent=2))
+            inside(out, 'summary.json').write_text(json.dumps(s, indent=2))
             interrupted.summary, interrupted.out_dir = s, out
         raise interrupted
     if parallel:
@@ -414,6 +431,6 @@ def _complete(case, out, cases_sql, wall, comm, resumed):
     )
     if resumed is not None:
         summary['resumed_from'] = resumed
-    (out / 'map.json').write_text(json.dumps(summary, indent=1))
+    inside(out, 'map.json').write_text(json.dumps(summary, indent=1))
     summary['plots'] = [str(p) for p in write_map_plots(cases_sql, out, data=data)]
     return summary

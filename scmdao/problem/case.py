@@ -6,6 +6,7 @@ constraints switched on, and the driver. Every error names the key at fault and 
 See ``cases/*.toml`` for examples and docs/cases.md for the full schema.
 """
 
+import os
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -13,8 +14,9 @@ from pathlib import Path
 
 from scmdao.config import registry
 from scmdao.config.environment import Environment
-from scmdao.core.errors import InputError, integer, number
+from scmdao.core.errors import InputError, integer, number, shown
 from scmdao.core.identity import case_hash  # noqa: F401 (re-exported with the schema)
+from scmdao.core.paths import MAX_DERIVED_NAME_LENGTH, check_name
 from scmdao.drivers.restart_options import CASE_OPTIONS, GLOBAL_OPTIONS, case_options
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, make_design
 
@@ -66,9 +68,11 @@ def _int(key, value, minimum, more=''):
     try:
         return integer(key, value, minimum=minimum, error=CaseError)
     except TypeError:
-        raise CaseTypeError(f'{key} = {value!r} must be an integer >= {minimum}{more}') from None
+        raise CaseTypeError(
+            f'{key} = {shown(value)} must be an integer >= {minimum}{more}'
+        ) from None
     except CaseError:
-        raise CaseError(f'{key} = {value!r} must be an integer >= {minimum}{more}') from None
+        raise CaseError(f'{key} = {shown(value)} must be an integer >= {minimum}{more}') from None
 
 
 def _table(key, value):
@@ -78,14 +82,36 @@ def _table(key, value):
 
 
 def _unknown(where, given, allowed):
-    extra = sorted(set(given) - set(allowed))
+    extra = sorted(set(given) - set(allowed), key=repr)
     if extra:
-        raise CaseError(f'unknown key(s) {extra} in {where}; allowed: {sorted(allowed)}')
+        raise CaseError(f'unknown key(s) {shown(extra)} in {where}; allowed: {sorted(allowed)}')
+
+
+#: The largest case file read (bytes).
+MAX_CASE_BYTES = 1 << 20
+#: The deepest nesting of tables and lists a case may have (a case file has 4 at most).
+MAX_DEPTH = 16
+
+
+def _check_depth(data):
+    """Refuse a case nested deeper than `MAX_DEPTH` (walked without recursion)."""
+    todo = [(data, 1)]
+    while todo:
+        value, depth = todo.pop()
+        if depth > MAX_DEPTH:
+            raise CaseError(
+                f'the case nests tables or lists deeper than {MAX_DEPTH} levels; allowed: at '
+                f'most {MAX_DEPTH} (a case file has 4)'
+            )
+        if isinstance(value, dict):
+            todo += [(v, depth + 1) for v in value.values()]
+        elif isinstance(value, (list, tuple)):
+            todo += [(v, depth + 1) for v in value]
 
 
 def _pair(key, value):
     if not (isinstance(value, (list, tuple)) and len(value) == 2):
-        raise CaseError(f'{key} = {value!r} must be a [lower, upper] pair')
+        raise CaseError(f'{key} = {shown(value)} must be a [lower, upper] pair')
     lo, hi = _num(f'{key}[0]', value[0]), _num(f'{key}[1]', value[1])
     if lo > hi:
         raise CaseError(f'{key}: lower {lo} > upper {hi}; allowed: lower <= upper')
@@ -115,11 +141,11 @@ def _driver_options(name, table):
         owners = [d for d in DRIVERS if set(foreign) <= set(DRIVER_OPTIONS[d])]
         if not owners:
             raise CaseError(
-                f'driver keys {foreign} are not options of driver.name = {name!r}; allowed: '
+                f'driver keys {foreign} are not options of driver.name = {shown(name)}; allowed: '
                 f'{sorted(COMMON_DRIVER_KEYS | set(options))}'
             )
         need = ' or '.join(repr(d) for d in owners)
-        raise CaseError(f'driver keys {foreign} need driver.name = {need}, not {name!r}')
+        raise CaseError(f'driver keys {foreign} need driver.name = {need}, not {shown(name)}')
     if not options:
         return {}
     return case_options(table, error=CaseError, type_error=CaseTypeError, options=options)
@@ -208,13 +234,15 @@ def case_from_dict(data, name='case', source=None):
         outside its bounds.
     """
     where = f' ({source})' if source else ''
+    if not isinstance(data, dict):
+        raise CaseTypeError(f'case = {shown(data)} must be a dict (the parsed TOML)')
+    _check_depth(data)
     _unknown(f'the case{where}', data, _TOP_KEYS)
-    cname = data.get('name', name)
-    if not isinstance(cname, str) or not cname or any(c in cname for c in '/\\ '):
-        raise CaseError(f'name = {cname!r} must be a non-empty string without spaces or slashes')
+    key = 'name' if 'name' in data else 'name (from the file name; set name = "..." in it)'
+    cname = check_name(key, data.get('name', name), error=CaseError, type_error=CaseTypeError)
     desc = data.get('description', '')
     if not isinstance(desc, str):
-        raise CaseError(f'description = {desc!r} must be a string')
+        raise CaseError(f'description = {shown(desc)} must be a string')
 
     env_t = _table('environment', data.get('environment', {}))
     _unknown('[environment]', env_t, _ENV_KEYS)
@@ -252,7 +280,9 @@ def case_from_dict(data, name='case', source=None):
     _unknown('[constraints]', con_t, _CONSTRAINT_KEYS)
     configurational = con_t.get('configurational', True)
     if not isinstance(configurational, bool):
-        raise CaseError(f'constraints.configurational = {configurational!r} must be true/false')
+        raise CaseError(
+            f'constraints.configurational = {shown(configurational)} must be true/false'
+        )
     mass = _pair('constraints.mass', con_t['mass']) if 'mass' in con_t else None
     if mass is not None and mass[0] <= 0.0:
         raise CaseError(f'constraints.mass lower bound {mass[0]} kg must be > 0')
@@ -308,14 +338,16 @@ def case_from_dict(data, name='case', source=None):
     _unknown('[driver]', drv_t, _DRIVER_KEYS)
     dname = drv_t.get('name', 'SLSQP')
     if not isinstance(dname, str) or dname not in DRIVERS:
-        raise CaseError(f'driver.name = {dname!r} is not a known driver; allowed: {list(DRIVERS)}')
+        raise CaseError(
+            f'driver.name = {shown(dname)} is not a known driver; allowed: {list(DRIVERS)}'
+        )
     maxiter = _int('driver.maxiter', drv_t.get('maxiter', 200), 1)
     tol = _num('driver.tol', drv_t.get('tol', 1e-9), positive=True)
     ref = _num('driver.objective_ref', drv_t.get('objective_ref', 1.0e4), positive=True)
     drv = {'name': dname, 'maxiter': maxiter, 'tol': tol, 'objective_ref': ref}
     drv.update(_driver_options(dname, drv_t))
 
-    return Case(
+    case = Case(
         name=cname,
         description=desc,
         design=design,
@@ -330,6 +362,18 @@ def case_from_dict(data, name='case', source=None):
         driver=drv,
         source=source,
     )
+    _hard_limits(case)
+    return case
+
+
+def _hard_limits(case):
+    """The sizes of a case (grid, sweep, samples) within their hard limits, else `CaseError`."""
+    from scmdao.core.work import check_case_work
+
+    try:
+        check_case_work(case, hard_only=True)
+    except InputError as err:
+        raise CaseError(str(err)) from None
 
 
 def load_case(path):
@@ -346,11 +390,20 @@ def load_case(path):
     Case
         The validated case.
     """
+    if not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
+        raise CaseTypeError(f'case file = {shown(path)} must be a path (a string or a Path)')
+    if '\x00' in os.fspath(path) or not os.fspath(path):
+        raise CaseError(f'case file {shown(os.fspath(path))} is not a path; allowed: a TOML file')
     path = Path(path)
     if path.is_dir():
         raise CaseError(f'case file {str(path)!r} is a directory; allowed: a TOML file')
     if not path.is_file():
         raise CaseError(f'case file {str(path)!r} does not exist')
+    if path.stat().st_size > MAX_CASE_BYTES:
+        raise CaseError(
+            f'case file {str(path)!r} has {path.stat().st_size} bytes; allowed: at most '
+            f'{MAX_CASE_BYTES} (a case file has a few thousand)'
+        )
     try:
         text = path.read_bytes().decode('utf-8')
     except UnicodeDecodeError as err:
@@ -370,6 +423,11 @@ def load_case(path):
         if m and 0 < int(m.group(1)) <= len(lines):
             at = f': {lines[int(m.group(1)) - 1].strip()!r}'
         raise CaseError(f'case file {str(path)!r} is not valid TOML: {err}{at}') from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise CaseError(
+            f'case file {str(path)!r} nests arrays or tables too deep to read; allowed: at most '
+            f'{MAX_DEPTH} levels'
+        ) from None
     return case_from_dict(data, name=path.stem, source=str(path))
 
 
@@ -391,27 +449,34 @@ def check_case(case):
         Naming the field at fault and what is allowed.
     """
     if not isinstance(case, Case):
-        raise CaseTypeError(f'case = {case!r} must be a scmdao Case (see load_case)')
+        raise CaseTypeError(f'case = {shown(case)} must be a scmdao Case (see load_case)')
+    check_name('case.name', case.name, MAX_DERIVED_NAME_LENGTH, CaseError, CaseTypeError)
     if not isinstance(case.bounds, dict) or not case.bounds:
-        raise CaseError(f'case.bounds = {case.bounds!r} must name at least one design variable')
+        raise CaseError(
+            f'case.bounds = {shown(case.bounds)} must name at least one design variable'
+        )
     for k, b in case.bounds.items():
         if k not in DESIGN_VARIABLES:
             raise CaseError(
-                f'case.bounds names {k!r}, not a design variable; allowed: '
+                f'case.bounds names {shown(k)}, not a design variable; allowed: '
                 f'{sorted(DESIGN_VARIABLES)}'
             )
         if not (isinstance(b, (list, tuple)) and len(b) == 2):
-            raise CaseTypeError(f'case.bounds[{k!r}] = {b!r} must be a (lower, upper) pair')
+            raise CaseTypeError(
+                f'case.bounds[{shown(k)}] = {shown(b)} must be a (lower, upper) pair'
+            )
         lo = _num(f'design_variables.{k}.lower', b[0], positive=True)
         hi = _num(f'design_variables.{k}.upper', b[1], positive=True)
         _bounds(k, lo, hi, _num(f'design.{k}', case.design.get(k, lo), positive=True))
     drv = case.driver
     if not isinstance(drv, dict):
-        raise CaseTypeError(f'case.driver = {drv!r} must be a dict')
+        raise CaseTypeError(f'case.driver = {shown(drv)} must be a dict')
     _unknown('case.driver', drv, _DRIVER_KEYS)
     name = drv.get('name')
     if not isinstance(name, str) or name not in DRIVERS:
-        raise CaseError(f'driver.name = {name!r} is not a known driver; allowed: {list(DRIVERS)}')
+        raise CaseError(
+            f'driver.name = {shown(name)} is not a known driver; allowed: {list(DRIVERS)}'
+        )
     _int('driver.maxiter', drv.get('maxiter', 200), 1)
     _num('driver.tol', drv.get('tol', 1e-9), positive=True)
     _num('driver.objective_ref', drv.get('objective_ref', 1.0e4), positive=True)
@@ -423,3 +488,4 @@ def check_case(case):
             raise CaseError('[sweep] needs [constraints.maneuver] (the sweep varies its max_time)')
         for k, t in enumerate(case.sweep):
             _num(f'sweep.max_time[{k}]', t, positive=True)
+    _hard_limits(case)

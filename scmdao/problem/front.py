@@ -23,6 +23,8 @@ import json
 from pathlib import Path
 
 from scmdao.core.errors import InputError, writable_dir
+from scmdao.core.paths import check_outputs, inside
+from scmdao.core.work import check, check_case_work
 from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
 from scmdao.problem.case import COMMON_DRIVER_KEYS
 
@@ -59,6 +61,7 @@ def parse_tmax(text):
         raise InputError(f'--tmax {text!r} must be {allowed}') from None
     if not (0.0 < lo < hi) or k < 2 or hi == float('inf'):
         raise InputError(f'--tmax {text!r} must be {allowed}')
+    check('front', k, f'--tmax {text} (K)', hard_only=True)  # before the list is made
     return [lo + (hi - lo) * i / (k - 1) for i in range(k)]
 
 
@@ -91,7 +94,7 @@ def _row(tmax, direction, s, out):
     }
 
 
-def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
+def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True, allow_large=False):
     """
     Run the T_max front of a case.
 
@@ -110,6 +113,9 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
         `scmdao.problem.study.run_study`, with no N2 diagram).
     fallback : bool
         Run the GlobalSearch driver at a T_max that no continuation run met.
+    allow_large : bool
+        Allow more T_max values (or sizes of the case) than their soft limits
+        (`scmdao.core.work`; ``--yes``).
 
     Returns
     -------
@@ -123,19 +129,21 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
     values = sorted({float(t) for t in tmax_values})
     if len(values) < 2:
         raise InputError(f'tmax_values {list(tmax_values)!r} must hold at least 2 values')
-    out = writable_dir('--out', out_dir)
+    check('front', len(values), '--tmax (K)', allow_large)
+    check_case_work(case, allow_large)
+    out = check_outputs(writable_dir('--out', out_dir), ('front.json', 'front.md', 'front.png'))
     if run is None:
         from scmdao.problem.study import run_study
 
         def run(point, sub, quiet):
-            return run_study(point, sub, quiet=quiet, n2_dir=None, kind='sweep')
+            return run_study(point, sub, quiet, None, kind='sweep', allow_large=True)
 
     runs = []
     for direction in DIRECTIONS:
         order = values[::-1] if direction == 'tightening' else values
         start = dict(case.design)
         for tmax in order:
-            sub = out / direction / f'tmax_{tmax:g}'
+            sub = inside(out, direction, f'tmax_{tmax:g}')
             s = run(_point(case, tmax, start, direction), sub, quiet)
             row = _row(tmax, direction, s, sub)
             runs.append(row)
@@ -155,7 +163,7 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True):
             }
             driver = {**case_options({}, options=GLOBAL_OPTIONS), **kept}
             driver['name'] = 'GlobalSearch'
-            sub = out / 'global' / f'tmax_{r["max_time_s"]:g}'
+            sub = inside(out, 'global', f'tmax_{r["max_time_s"]:g}')
             s = run(_point(case, r['max_time_s'], case.design, 'global', driver), sub, quiet)
             runs.append(_row(r['max_time_s'], 'global', s, sub))
         rows = _best(values, runs)

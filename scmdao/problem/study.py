@@ -20,6 +20,7 @@ from scmdao.core.errors import InputError, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
 from scmdao.core.lock import locked
 from scmdao.core.parallel import world_comm
+from scmdao.core.paths import check_outputs, inside
 from scmdao.core.recording import (
     add_recorders,
     check_recorder,
@@ -27,6 +28,7 @@ from scmdao.core.recording import (
     recorder_files,
     stamp_recorders,
 )
+from scmdao.core.work import check_case_work
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
 from scmdao.geometry.mass import mass_properties
 from scmdao.performance.breguet import breguet_range
@@ -36,6 +38,8 @@ from scmdao.problem.progress import ProgressRecorder, constraint_violations
 from scmdao.problem.sensitivity import study_sensitivities
 from scmdao.trim.solve import TrimError, trim
 
+#: The files a study writes into its output folder (each checked to resolve inside it).
+STUDY_OUTPUTS = ('cases.sql', 'summary.json', 'report.md', 'history.png', 'configuration.png')
 #: Constraint tolerance (in each constraint's own units) for a study to count as a success.
 FEASIBILITY_TOL = 1e-6
 
@@ -369,7 +373,7 @@ def write_n2(prob, n2_dir, name):
     Path
         The file written (under MPI: by the problem's rank 0; call it on every rank).
     """
-    target = Path(n2_dir) / f'{name}.html'
+    target = inside(n2_dir, f'{name}.html', option='--n2-dir')
     target.parent.mkdir(parents=True, exist_ok=True)
     om.n2(prob, outfile=str(target), show_browser=False, title=f'scmdao: {name}')
     return target
@@ -454,6 +458,7 @@ def run_study(
     resume=False,
     kind='study',
     reports=False,
+    allow_large=False,
 ):
     """
     Run a case's driver with a recorder and write its summary, report and N2 diagram.
@@ -484,6 +489,8 @@ def run_study(
     reports : bool
         Write OpenMDAO's reports (`scmdao.core.recording.REPORTS`) under ``out_dir``
         (``out_dir/<case>_out/reports``).
+    allow_large : bool
+        Allow sizes of the case above their soft limits (`scmdao.core.work`; ``--yes``).
 
     Returns
     -------
@@ -500,6 +507,7 @@ def run_study(
         ``status: "interrupted"``.
     """
     check_case(case)
+    check_case_work(case, allow_large)
     if resume and case.driver['name'] == 'GlobalSearch':
         # a resume starts the driver from the last recorded design; GlobalSearch does not start
         # from a design (it samples the whole box), so it would redo every stage
@@ -511,9 +519,9 @@ def run_study(
     comm = world_comm()
     if comm is not None and resume:
         raise InputError('--resume is for serial runs; run the resumed study without mpiexec')
-    out = writable_dir('--out', out_dir)
+    out = check_outputs(writable_dir('--out', out_dir), STUDY_OUTPUTS)
     if n2_dir is not None:
-        writable_dir('--n2-dir', n2_dir)
+        check_outputs(writable_dir('--n2-dir', n2_dir), [f'{case.name}.html'], '--n2-dir')
     with locked(out, comm), interruptible():
         return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports)
 
@@ -532,7 +540,7 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
             prob.set_val(key, val)
     # the run owns the directory and everything is checked: now clear the earlier run's files
     new_recording_dir(out, comm, clear=True, stale=('summary.json', 'report.md'))
-    add_recorders(prob.driver, om.SqliteRecorder(str(out / 'cases.sql')))
+    add_recorders(prob.driver, om.SqliteRecorder(str(inside(out, 'cases.sql'))))
     devnull = None
     if not quiet:
         # on every rank (recorders must match), printing on rank 0 only
@@ -566,7 +574,7 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
             interrupted = err
     if rank == 0:
         s = _interrupted_summary(case, out, interrupted, wall, resumed)
-        (out / 'summary.json').write_text(json.dumps(s, indent=2))
+        inside(out, 'summary.json').write_text(json.dumps(s, indent=2))
         interrupted.summary, interrupted.out_dir = s, out
     raise interrupted
 
@@ -601,8 +609,8 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm):
         summary['error'] = error
         summary['performance'] = {k: None for k in summary['performance']}
         summary['constraints'] = {}
-    (out / 'summary.json').write_text(json.dumps(summary, indent=2))
-    write_report(summary, out / 'report.md')
+    inside(out, 'summary.json').write_text(json.dumps(summary, indent=2))
+    write_report(summary, inside(out, 'report.md'))
     try:
         # history.png and configuration.png from cases.sql; a plot never costs the summary
         from scmdao.problem.plots import write_plots
@@ -616,7 +624,13 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm):
 
 
 def run_sweep(
-    case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS, reports=False
+    case,
+    out_dir,
+    quiet=False,
+    n2_dir='n2_diagrams',
+    opts=DEFAULT_OPTIONS,
+    reports=False,
+    allow_large=False,
 ):
     """
     Run a case once per maximum maneuver time of its ``[sweep]``, tightest last.
@@ -641,6 +655,8 @@ def run_sweep(
         Model options.
     reports : bool
         Write OpenMDAO's reports of each point under its directory.
+    allow_large : bool
+        Allow sizes of the case (its sweep, grid and samples) above their soft limits.
 
     Returns
     -------
@@ -649,6 +665,7 @@ def run_sweep(
         ``design``, ``out``.
     """
     check_case(case)
+    check_case_work(case, allow_large)
     if case.sweep is None:
         raise InputError(f'case {case.name!r} has no [sweep]; run it with run_study')
     out = writable_dir('--out', out_dir)
@@ -674,10 +691,10 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
         point.maneuver['max_time'] = tmax
         point.design = dict(start)
         point.name = f'{case.name}_tmax_{tmax:g}'
-        sub = out / f'tmax_{tmax:g}'
+        sub = inside(out, f'tmax_{tmax:g}')
         try:
             s = run_study(
-                point, sub, quiet=quiet, n2_dir=None, opts=opts, kind='sweep', reports=reports
+                point, sub, quiet, None, opts, kind='sweep', reports=reports, allow_large=True
             )
         except RunInterrupted as err:
             if rank == 0:
@@ -689,7 +706,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
                     'interrupted_point': str(sub),
                     'points_done': rows,
                 }
-                (out / 'summary.json').write_text(json.dumps(done, indent=2))
+                inside(out, 'summary.json').write_text(json.dumps(done, indent=2))
                 err.out_dir = out
             raise
         if comm is not None:
@@ -737,7 +754,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
     rows.sort(key=lambda q: order[q['max_time_s']])
     if rank != 0:
         return rows
-    (out / 'sweep.json').write_text(json.dumps(rows, indent=2))
+    inside(out, 'sweep.json').write_text(json.dumps(rows, indent=2))
     lines = [
         f'# {case.name}: optimal range against the maneuver time limit',
         '',
@@ -751,5 +768,5 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
             f'{_fmt(r["range_m"], ".1f")} | {_fmt(r["maneuver_time_s"], ".3f")} | '
             f'{_fmt(d.get("cavitator_diameter"), ".4f")} | {_fmt(d.get("speed"), ".2f")} |'
         )
-    (out / 'sweep.md').write_text('\n'.join(lines) + '\n')
+    inside(out, 'sweep.md').write_text('\n'.join(lines) + '\n')
     return rows

@@ -146,4 +146,4 @@ def test_a_cache_that_cannot_be_written_falls_back_with_one_line(tmp_path, capsy
     a_file.write_text('x')
     assert cc.compiled([_square()], 'test_cache', directory=a_file / 'cache') is None
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "virtual machine" in err[0], err
+    assert len(err) == 1 and 'virtual machine' in err[0], err
