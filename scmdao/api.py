@@ -3,15 +3,40 @@ The public namespace of scmdao: ``import scmdao.api as sc``.
 
 Physics core (floats and CasADi symbols alike), the standalone trim, the OpenMDAO components,
 case files and the problem builder, and the studies.
+
+Every function here checks its arguments at its door, before any work, and refuses a wrong type
+or value with `InputError` (`InputTypeError` for a type; both are ``ValueError``) naming the
+argument and what is allowed: a numeric string (``'90'``) or a bool is not a number. The
+functions that check inside themselves (`trim`, `maneuver`, `maneuver_nlp`, `make_design`,
+`load_case`, `case_from_dict`, the studies) are the modules' own; the others are the modules'
+functions behind `scmdao.core.arguments.checked`.
 """
 
-from scmdao.cavity.cavity import (
+from scmdao.api_doors import (
+    breguet_range,
+    build_map_problem,
+    build_problem,
+    casadi_functions,
     cavitation_number,
+    design_vector,
     drag_coefficient,
+    explicit,
     half_length,
+    implicit,
+    loads,
+    map_grid,
+    mass_properties,
     max_radius,
+    performance,
+    plot_maneuver,
+    read_map,
+    result_to_dict,
+    save_result,
     section_radius,
     section_radius_rate,
+    state_derivative,
+    vehicle_from_design,
+    write_map_plots,
 )
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.config import (
@@ -24,9 +49,6 @@ from scmdao.config import (
     Environment,
     ModelOptions,
 )
-from scmdao.dynamics.eom import casadi_functions, explicit, implicit
-from scmdao.dynamics.eom import state_derivative as _state_derivative
-from scmdao.dynamics.loads import loads
 from scmdao.dynamics.states import (
     CONTROL_INDEX,
     CONTROL_NAMES,
@@ -35,62 +57,31 @@ from scmdao.dynamics.states import (
     STATE_NAMES,
     STATES,
 )
-from scmdao.dynamics.vehicle import Vehicle, vehicle_from_design
+from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import (
     DESIGN_VARIABLES,
     FIXED_PARAMETERS,
     Design,
-    design_vector,
     make_design,
     nominal_design,
 )
 from scmdao.geometry.geometry_comp import GeometryMass
-from scmdao.geometry.mass import MassProperties, mass_properties
-from scmdao.maneuver.io import plot_maneuver, result_to_dict, save_result
+from scmdao.geometry.mass import MassProperties
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import maneuver, maneuver_nlp
 from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP, ManeuverResult
 from scmdao.maps.driver import MapDriver
 from scmdao.maps.margin_comp import ManeuverMargin
-from scmdao.maps.model import MapError, build_map_problem, map_grid
-from scmdao.maps.plots import write_map_plots
-from scmdao.maps.reader import read_map
+from scmdao.maps.model import MapError
 from scmdao.maps.run import run_map
 from scmdao.maps.trim_solve_comp import TrimSolve
-from scmdao.performance.breguet import BreguetRange, breguet_range
-from scmdao.problem.builder import build_problem
+from scmdao.performance.breguet import BreguetRange
 from scmdao.problem.case import Case, CaseError, case_from_dict, load_case
 from scmdao.problem.progress import ProgressRecorder
-from scmdao.problem.study import performance, run_study
+from scmdao.problem.study import run_study
 from scmdao.trim.solve import TrimError, TrimResult, trim
 from scmdao.trim.trim_comp import Trim
-
-
-def state_derivative(design, state, control, env=DEFAULT_ENVIRONMENT, opts=DEFAULT_OPTIONS):
-    """
-    State derivative y' = F(y, u) of a design (numpy floats).
-
-    Parameters
-    ----------
-    design : Design, Mapping or None
-        The vehicle (nominal if None); validated.
-    state : array_like
-        The 12 states in `STATE_NAMES` order (SI units, angles in rad).
-    control : array_like
-        The 6 controls in `CONTROL_NAMES` order.
-    env : Environment
-        Operating environment.
-    opts : ModelOptions
-        Model options.
-
-    Returns
-    -------
-    ndarray
-        Shape (12,).
-    """
-    return _state_derivative(vehicle_from_design(design, env, opts), state, control)
-
 
 __all__ = [
     'DEFAULT_MANEUVER_LIMITS',

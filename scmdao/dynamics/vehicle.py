@@ -8,6 +8,7 @@ problem can take the design as NLP parameters and differentiate through the mass
 from scmdao.cavity.cavity import cavitation_number
 from scmdao.config.environment import DEFAULT_ENVIRONMENT, Environment
 from scmdao.config.model_options import DEFAULT_OPTIONS, FIN_WEDGE_HALF_ANGLE, ModelOptions
+from scmdao.core.errors import InputTypeError, shown
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
 from scmdao.geometry.mass import mass_moments
 
@@ -59,9 +60,9 @@ class Vehicle:
         cavitation_number=None,
     ):
         if not isinstance(env, Environment):
-            raise TypeError(f'env must be an Environment, got {type(env).__name__}')
+            raise InputTypeError(f'env = {shown(env)} must be an Environment')
         if not isinstance(opts, ModelOptions):
-            raise TypeError(f'opts must be ModelOptions, got {type(opts).__name__}')
+            raise InputTypeError(f'opts = {shown(opts)} must be a ModelOptions')
         for name in (*DESIGN_VARIABLES, *FIXED_PARAMETERS):
             setattr(self, name, values[name])
         self.env = env

@@ -6,11 +6,13 @@ Names are the ones users see in case files, OpenMDAO variables and recorder data
 
 import math
 from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from scmdao.config import registry
+from scmdao.core.errors import InputError, InputTypeError, is_number, shown
 
 #: The design vector of the reference (its eq. 23): name -> (symbol, units, description), from
 #: `scmdao.config.registry.DESIGN`.
@@ -90,17 +92,19 @@ class Design:
 
 
 def _check_finite_positive(name, value):
+    if not is_number(value):  # a numeric string or a bool is not a number here
+        raise InputTypeError(
+            f'design variable {name!r} = {shown(value)} is not a number; it must be a finite '
+            f'number in (0, inf)'
+        )
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(
-            f'design variable {name!r} = {value!r} is not a number; it must be a finite '
-            f'number in (0, inf)'
-        ) from None
+    except (OverflowError, ValueError):
+        raise InputError(f'design variable {name!r} = {shown(value)} is not finite') from None
     if not math.isfinite(v):
-        raise ValueError(f'design variable {name!r} = {v} is not finite; it must be a number > 0')
+        raise InputError(f'design variable {name!r} = {v} is not finite; it must be a number > 0')
     if v <= 0.0:
-        raise ValueError(f'design variable {name!r} = {v} must be > 0 (allowed: (0, inf))')
+        raise InputError(f'design variable {name!r} = {v} must be > 0 (allowed: (0, inf))')
     return v
 
 
@@ -122,42 +126,46 @@ def make_design(values=None, **overrides):
 
     Raises
     ------
-    ValueError
-        If a name is unknown, a value is not a finite positive number, or the geometry is not
-        realizable: fuselage length <= 0, fin root outside [L_cone, L_cone + L_fuselage],
-        nose or aft radius larger than the fuselage radius.
+    InputError
+        (a ``ValueError``) If a name is unknown, a value is not a finite positive number, or
+        the geometry is not realizable: fuselage length <= 0, fin root outside [L_cone,
+        L_cone + L_fuselage], nose or aft radius larger than the fuselage radius.
     """
+    if values is not None and not isinstance(values, Mapping):
+        raise InputTypeError(
+            f'design = {shown(values)} must be a mapping of design values (or None: the nominal)'
+        )
     merged = dict(nominal_design())
     given = dict(values or {})
     given.update(overrides)
-    unknown = sorted(set(given) - set(merged))
+    unknown = sorted(set(given) - set(merged), key=repr)
     if unknown:
-        raise ValueError(
-            f'unknown design variable(s) { {k: given[k] for k in unknown} }; '
+        raise InputError(
+            f'unknown design variable(s) {shown({k: given[k] for k in unknown})}; '
             f'allowed: {list(merged)}'
         )
     merged.update(given)
     clean = {k: _check_finite_positive(k, v) for k, v in merged.items()}
     d = Design(**clean)
     if d.fuselage_length <= 0.0:
-        raise ValueError(
+        raise InputError(
             f'fuselage length L_veh - L_cone - L_aft = {d.fuselage_length:.6g} m must be > 0 '
             f'(length={d.length}, cone_length={d.cone_length}, aft_length={d.aft_length})'
         )
     lo, hi = d.cone_length, d.cone_length + d.fuselage_length
     if not lo <= d.fin_root_x <= hi:
-        raise ValueError(
+        raise InputError(
             f"design variable 'fin_root_x' = {d.fin_root_x} m is outside its allowed range "
             f'[L_cone, L_cone + L_fuselage] = [{lo:.6g}, {hi:.6g}] m'
         )
     for name in ('nose_radius', 'aft_radius'):
         if getattr(d, name) > d.radius:
-            raise ValueError(
+            raise InputError(
                 f'{name!r} = {getattr(d, name)} m must not exceed the fuselage radius '
                 f"'radius' = {d.radius} m (allowed: (0, {d.radius}])"
             )
     if d.cavitator_diameter / 2.0 > d.radius:
-        raise ValueError(
+        raise InputError(
             f"design variable 'cavitator_diameter' = {d.cavitator_diameter} m must not exceed "
             f'the body diameter 2*radius = {2 * d.radius} m'
         )

@@ -32,6 +32,7 @@ from scmdao.core.errors import integer, number
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import Design, make_design
 from scmdao.maneuver import DEFAULT_INTERVALS
+from scmdao.maneuver.arguments import maneuver_arguments, nlp_arguments
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
 from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP
 from scmdao.trim.solve import TrimError, trim
@@ -81,6 +82,9 @@ def maneuver_nlp(
     ManeuverNLP
         The NLP.
     """
+    intervals, env, opts, limits, max_iter, max_wall_time = nlp_arguments(
+        intervals, env, opts, limits, max_iter, max_wall_time
+    )
     # one cache key per structure, however the arguments were passed
     return _cached_nlp(intervals, env, opts, limits, max_iter, max_wall_time)
 
@@ -284,8 +288,40 @@ def maneuver(
     ManeuverError
         If no solve converged (with ``raise_on_failure``), naming the bound that was hit.
     InputError
-        On a bad heading change, number of intervals, fixed time or ``max_wall_time``.
+        On an argument of the wrong type or value (`scmdao.maneuver.arguments`), checked
+        before any work: a number of intervals or starts above its hard limit included.
     """
+    (
+        design,
+        speed,
+        heading_change_deg,
+        intervals,
+        env,
+        opts,
+        limits,
+        fixed_time,
+        warm_start,
+        start_load_factors,
+        starts,
+        raise_on_failure,
+        max_wall_time,
+        level_guess,
+    ) = maneuver_arguments(
+        design,
+        speed,
+        heading_change_deg,
+        intervals,
+        env,
+        opts,
+        limits,
+        fixed_time,
+        warm_start,
+        start_load_factors,
+        starts,
+        raise_on_failure,
+        max_wall_time,
+        level_guess,
+    )
     d = _design(design, speed)
     heading_change_deg = number('heading_change_deg', heading_change_deg, positive=True)
     intervals = integer('intervals', intervals, minimum=4)

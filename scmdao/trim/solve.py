@@ -14,9 +14,11 @@ import casadi as ca
 import numpy as np
 
 from scmdao.config import registry
-from scmdao.config.environment import DEFAULT_ENVIRONMENT
-from scmdao.config.limits import DEFAULT_LIMITS, PLANING_DEPTH_RATIO
-from scmdao.config.model_options import DEFAULT_OPTIONS
+from scmdao.config.environment import DEFAULT_ENVIRONMENT, Environment
+from scmdao.config.limits import DEFAULT_LIMITS, PLANING_DEPTH_RATIO, ControlLimits
+from scmdao.config.model_options import DEFAULT_OPTIONS, ModelOptions
+from scmdao.core.arguments import boolean, design_or_none, instance, optional_number, vector
+from scmdao.core.errors import number
 from scmdao.core.threads import after_ipopt_loaded
 from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
@@ -275,12 +277,21 @@ def trim(
     TrimResult
         The trim.
     """
+    # the door: every argument checked before any work (InputError names the one at fault)
+    design = design_or_none('design', design)
+    speed = optional_number('speed', speed, positive=True)
+    load_factor = number('load_factor', load_factor, minimum=1.0)
+    instance('env', env, Environment)
+    instance('opts', opts, ModelOptions)
+    instance('limits', limits, ControlLimits)
+    guess = vector('guess', guess, N_TRIM_UNKNOWNS, optional=True)
+    constrained, raise_on_failure = (
+        boolean('constrained', constrained),
+        boolean('raise_on_failure', raise_on_failure),
+    )
+    fallback, multistart = boolean('fallback', fallback), boolean('multistart', multistart)
     d, p = _design_params(design)
-    speed = d.speed if speed is None else float(speed)
-    if not np.isfinite(speed) or speed <= 0:
-        raise ValueError(f'speed = {speed} m/s must be a finite number > 0')
-    if not np.isfinite(load_factor) or load_factor < 1.0:
-        raise ValueError(f'load_factor = {load_factor} must be a number >= 1')
+    speed = d.speed if speed is None else speed
     omega = float(turn_rate(speed, load_factor, env.gravity))
     starts = [] if guess is None else [np.asarray(guess, float)]
     if multistart or guess is None:
