@@ -31,6 +31,8 @@ from scmdao.api_doors import (
     plot_maneuver,
     read_map,
     result_to_dict,
+    run_map,
+    run_study,
     save_result,
     section_radius,
     section_radius_rate,
@@ -49,6 +51,7 @@ from scmdao.config import (
     Environment,
     ModelOptions,
 )
+from scmdao.core.errors import InputError, InputTypeError
 from scmdao.dynamics.states import (
     CONTROL_INDEX,
     CONTROL_NAMES,
@@ -74,16 +77,16 @@ from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP, ManeuverRe
 from scmdao.maps.driver import MapDriver
 from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.maps.model import MapError
-from scmdao.maps.run import run_map
 from scmdao.maps.trim_solve_comp import TrimSolve
 from scmdao.performance.breguet import BreguetRange
 from scmdao.problem.case import Case, CaseError, case_from_dict, load_case
 from scmdao.problem.progress import ProgressRecorder
-from scmdao.problem.study import run_study
 from scmdao.trim.solve import TrimError, TrimResult, trim
 from scmdao.trim.trim_comp import Trim
 
 __all__ = [
+    'InputError',
+    'InputTypeError',
     'DEFAULT_MANEUVER_LIMITS',
     'Maneuver',
     'ManeuverError',

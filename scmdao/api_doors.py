@@ -19,6 +19,7 @@ from scmdao.config.model_options import DEFAULT_OPTIONS, ModelOptions
 from scmdao.core.arguments import (
     boolean,
     checked,
+    consistent,
     design_or_none,
     instance,
     quantity,
@@ -77,7 +78,17 @@ def _case(key, value):
 def _name(key, value):
     if not isinstance(value, str):
         raise InputTypeError(f'{key} = {shown(value)} must be a design variable name (a string)')
+    if value not in _design.DESIGN_VARIABLES:
+        raise InputError(
+            f'{key} = {shown(value)} is not a design variable; allowed: '
+            f'{sorted(_design.DESIGN_VARIABLES)}'
+        )
     return value
+
+
+def _two_names(arguments):
+    if arguments['x_name'] == arguments['y_name']:
+        raise InputError(f'x_name and y_name must differ (both are {arguments["x_name"]!r})')
 
 
 def _text(key, value):
@@ -145,10 +156,12 @@ def _reports(key, value):
 
 cavitation_number = checked(_cavity.cavitation_number, speed=POSITIVE, env=_env)
 drag_coefficient = checked(_cavity.drag_coefficient, sigma=quantity)
-max_radius = checked(_cavity.max_radius, cavitator_diameter=POSITIVE, sigma=POSITIVE)
-half_length = checked(_cavity.half_length, cavitator_diameter=POSITIVE, sigma=POSITIVE)
+_DS = consistent('cavitator_diameter', 'sigma')
+max_radius = checked(_cavity.max_radius, _DS, cavitator_diameter=POSITIVE, sigma=POSITIVE)
+half_length = checked(_cavity.half_length, _DS, cavitator_diameter=POSITIVE, sigma=POSITIVE)
 section_radius = checked(
     _cavity.section_radius,
+    consistent('cavitator_diameter', 'sigma', 'x'),
     cavitator_diameter=POSITIVE,
     sigma=POSITIVE,
     x=quantity,
@@ -156,6 +169,7 @@ section_radius = checked(
 )
 section_radius_rate = checked(
     _cavity.section_radius_rate,
+    consistent('cavitator_diameter', 'sigma', 'x', 'speed'),
     cavitator_diameter=POSITIVE,
     sigma=POSITIVE,
     x=quantity,
@@ -178,7 +192,12 @@ vehicle_from_design = checked(
 design_vector = checked(_design.design_vector, design=design_or_none)
 mass_properties = checked(_mass.mass_properties, design=design_or_none)
 breguet_range = checked(
-    _breguet.breguet_range, speed=POSITIVE, mass=POSITIVE, thrust=POSITIVE, a0=POSITIVE
+    _breguet.breguet_range,
+    consistent('speed', 'mass', 'thrust', 'a0'),
+    speed=POSITIVE,
+    mass=POSITIVE,
+    thrust=POSITIVE,
+    a0=POSITIVE,
 )
 
 
@@ -256,6 +275,7 @@ map_grid = _lazy(
 build_map_problem = _lazy(
     'scmdao.maps.model',
     'build_map_problem',
+    together=_two_names,
     case=_case,
     x_name=_name,
     x_values=_grid_vector,
@@ -289,4 +309,56 @@ def _design_values(key, value):
 
 performance = _lazy(
     'scmdao.problem.study', 'performance', design=_design_values, env=_env, opts=_opts
+)
+
+
+def _kind(key, value):
+    if value not in ('study', 'sweep'):
+        raise InputError(f"{key} = {shown(value)} is not a kind of run; allowed: 'study', 'sweep'")
+    return value
+
+
+def _times(key, value):
+    if value is None:
+        return None
+    times = vector(key, value)
+    if times.size == 0 or not (times > 0.0).all():
+        raise InputError(f'{key} = {shown(value)} must be a non-empty list of times > 0 s')
+    return list(times)
+
+
+def _grid(key, value):
+    if not (isinstance(value, (tuple, list)) and len(value) == 2):
+        raise InputTypeError(f'{key} = {shown(value)} must be a pair (nx, ny) of integers >= 2')
+    return tuple(integer(f'{key}[{k}]', n, minimum=2) for k, n in enumerate(value))
+
+
+run_study = _lazy(
+    'scmdao.problem.study',
+    'run_study',
+    case=_case,
+    out_dir=_path,
+    quiet=boolean,
+    n2_dir=_out_dir,
+    opts=_opts,
+    resume=boolean,
+    kind=_kind,
+    reports=_reports,
+    allow_large=boolean,
+)
+run_map = _lazy(
+    'scmdao.maps.run',
+    'run_map',
+    case=_case,
+    grid=_grid,
+    x_name=_name,
+    y_name=_name,
+    max_times=_times,
+    out_dir=_out_dir,
+    quiet=boolean,
+    x_range=_range,
+    y_range=_range,
+    resume=boolean,
+    reports=_reports,
+    allow_large=boolean,
 )

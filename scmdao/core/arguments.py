@@ -123,7 +123,37 @@ def signal_vector(key, value, size):
     return vector(key, value, size)
 
 
-def checked(function, **checks):
+def consistent(*names):
+    """
+    A `checked` ``together`` check: the named quantities can be combined in one expression.
+
+    Numpy arrays and CasADi values are not mixed in one call, arrays must broadcast together,
+    and CasADi values must be scalars or all of one shape.
+    """
+
+    def check(arguments):
+        values = [arguments[n] for n in names]
+        arrays = [v for v in values if isinstance(v, np.ndarray) and v.ndim > 0]
+        symbolic = [v for v in values if isinstance(v, (*_SYMBOLIC, ca.DM))]
+        where = ', '.join(names)
+        if arrays and symbolic:
+            raise InputError(
+                f'{where}: numpy arrays and CasADi values in one call; allowed: one kind'
+            )
+        try:
+            np.broadcast_shapes(*(v.shape for v in arrays))
+        except ValueError:
+            raise InputError(
+                f'{where}: arrays of shapes {[v.shape for v in arrays]} do not broadcast together'
+            ) from None
+        shapes = {v.shape for v in symbolic if v.numel() != 1}
+        if len(shapes) > 1:
+            raise InputError(f'{where}: CasADi values of shapes {sorted(shapes)}; allowed: one')
+
+    return check
+
+
+def checked(function, together=None, **checks):
     """
     ``function`` behind a door: each named argument is checked before the function runs.
 
@@ -131,6 +161,9 @@ def checked(function, **checks):
     ----------
     function : callable
         The function.
+    together : callable or None
+        ``together(arguments)`` (name -> value, after the checks of each): a check of the
+        arguments together, raising `InputError`.
     **checks : callable
         Argument name -> ``check(key, value)``, returning the value to pass on.
 
@@ -153,6 +186,8 @@ def checked(function, **checks):
         bound.apply_defaults()
         for name, check in checks.items():
             bound.arguments[name] = check(name, bound.arguments[name])
+        if together is not None:
+            together(bound.arguments)
         return function(*bound.args, **bound.kwargs)
 
     return door
