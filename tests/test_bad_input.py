@@ -181,7 +181,7 @@ CASES = {
     ),
     'env-negative-depth': (SPEED + '[environment]\ndepth = -1.0\n', ['depth', '-1.0']),
     'unknown-top-key': (SPEED + 'speedd = 1\n', ['speedd', 'allowed']),
-    'name-with-space': ('name = "a b"\n' + SPEED, ['name', 'spaces']),
+    'name-with-space': ('name = "a b"\n' + SPEED, ['name', "'a b'", 'not a safe name']),
 }
 
 
@@ -549,7 +549,7 @@ def test_plot_of_a_study_recorder_still_works(a1_run, tmp_path):
         (
             lambda sc: sc.run_map(sc.load_case('cases/b_active.toml'), max_times=[-1.0]),
             ValueError,
-            ['--tmax', '> 0'],
+            ['max_times', '> 0'],
         ),
         (
             lambda sc: sc.run_map(sc.load_case('cases/b_active.toml'), grid=(1, 3)),
@@ -589,3 +589,367 @@ def test_debug_before_or_after_the_subcommand_shows_the_traceback(args, tmp_path
 
 def test_without_debug_no_traceback(tmp_path):
     assert_refused(cli_process('run', 'nope.toml', cwd=tmp_path), ['nope.toml', 'does not exist'])
+
+
+# ---------------------------------------------------------------------------------------------
+# names are names: a case name is one safe path component, and no output leaves its folder
+
+# TOML text of the name (its escapes), and what the message shows of it
+BAD_NAMES = {
+    'dotdot': ('..', "'..'"),
+    'dot': ('.', "'.'"),
+    'slash': ('a/b', "'a/b'"),
+    'backslash': ('a\\\\b', "'a\\\\b'"),
+    'nul': ('a\\u0000b', "'a\\x00b'"),
+    'empty': ('', "''"),
+    'overlong': ('x' * 65, 'xxxxxxxx'),
+    'leading-dash': ('-rf', "'-rf'"),
+    'hidden': ('.hidden', "'.hidden'"),
+    'space': ('a b', "'a b'"),
+    'non-ascii': ('caf\\u00e9', "'café'"),
+}
+NAME_RULE = 'allowed: one path component of 1 to 64 ASCII letters'
+
+
+def _precious(folder):
+    for name in ('summary.json', 'report.md', 'cases.sql'):
+        (folder / name).write_text('precious\n')
+
+
+def _untouched(folder):
+    for name in ('summary.json', 'report.md', 'cases.sql'):
+        assert (folder / name).read_text() == 'precious\n', name
+    assert not (folder / 'out').exists() and not (folder / 'n2_diagrams').exists()
+
+
+@pytest.mark.parametrize('kind', BAD_NAMES)
+def test_bad_name_cli(kind, tmp_path):
+    text, shown = BAD_NAMES[kind]
+    path = _write(tmp_path, 'c.toml', f'name = "{text}"\n' + SPEED)
+    _precious(tmp_path)
+    assert_refused(cli('run', path, cwd=tmp_path), ['name = ', shown, 'not a safe name', NAME_RULE])
+    _untouched(tmp_path)
+
+
+@pytest.mark.parametrize(
+    'argv',
+    [['run'], ['maneuver'], ['map', '--grid', '2x2'], ['front', '--tmax', '4:5:2'], ['n2']],
+    ids=lambda a: a[0],
+)
+def test_dotdot_name_refused_by_every_command(argv, tmp_path):
+    # the finding: name = ".." made `scmdao run` write summary.json, report.md and cases.sql
+    # into the working directory (out/..)
+    text = Path(A1).read_text().replace('name = "a1_reduced"', 'name = ".."', 1)
+    path = _write(tmp_path, 'dotdot.toml', text)
+    _precious(tmp_path)
+    assert_refused(cli(argv[0], path, *argv[1:], cwd=tmp_path), ["name = '..'", NAME_RULE])
+    _untouched(tmp_path)
+
+
+def test_name_from_the_file_name_is_checked_too(tmp_path):
+    path = _write(tmp_path, '.hidden.toml', SPEED)
+    assert_refused(cli('run', path), ['name (from the file name', "'.hidden'", NAME_RULE])
+
+
+@pytest.mark.parametrize('kind', BAD_NAMES)
+def test_bad_name_api(kind):
+    name = json.loads(f'"{BAD_NAMES[kind][0]}"')  # the same escapes as TOML's
+    with pytest.raises(CaseError, match='not a safe name'):
+        case_from_dict({**BASE, 'name': name})
+
+
+@pytest.mark.parametrize('name', [3, None, ['a'], b'a'])
+def test_name_of_another_type_api(name):
+    with pytest.raises(CaseError) as err:
+        case_from_dict({**BASE, 'name': name})
+    assert isinstance(err.value, TypeError) and 'must be a string' in str(err.value)
+
+
+def test_an_edited_name_is_refused_before_anything_is_written(tmp_path):
+    from scmdao.problem.study import run_study
+
+    case = load_case(A1)
+    case.name = '..'
+    with pytest.raises(CaseError, match="case.name = '..' is not a safe name"):
+        run_study(case, tmp_path / 'o', quiet=True, n2_dir=None)
+    assert not (tmp_path / 'o').exists()
+
+
+@pytest.mark.parametrize('what', ['summary.json', 'cases.sql', 'n2'])
+def test_an_output_linked_out_of_its_folder_is_refused(what, existing_run, tmp_path):
+    out, n = existing_run
+    victim = _write(tmp_path, 'victim.txt', 'precious\n')
+    n2 = tmp_path / 'n2'
+    n2.mkdir()
+    if what == 'n2':
+        (n2 / 'a1_reduced.html').symlink_to(victim)
+        words = ['--n2-dir', 'a1_reduced.html', 'outside the output folder']
+    else:
+        (out / what).unlink()
+        (out / what).symlink_to(victim)
+        words = ['--out', what, 'outside the output folder']
+    assert_refused(cli('run', A1, '--out', out, '--n2-dir', n2, '--quiet'), words)
+    assert victim.read_text() == 'precious\n'
+    if what != 'cases.sql':
+        assert n_cases(out / 'cases.sql') == n
+
+
+def test_inside_refuses_what_resolves_outside(tmp_path):
+    from scmdao.core.errors import InputError
+    from scmdao.core.paths import inside
+
+    assert inside(tmp_path, 'a', '..', 'b') == tmp_path / 'a' / '..' / 'b'
+    for parts in (['..'], ['a', '..', '..', 'x'], ['/etc/passwd']):
+        with pytest.raises(InputError, match='outside the output folder'):
+            inside(tmp_path, *parts)
+
+
+# ---------------------------------------------------------------------------------------------
+# work is bounded before it starts: each limit active at its documented value
+
+
+def _documented_limits():
+    """The limits table of docs/studies.md: name -> (soft, hard)."""
+    rows = {}
+    for line in Path('docs/studies.md').read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip('|').split('|')]
+        if len(cells) >= 4 and cells[0].startswith('`') and cells[0].endswith('`'):
+            try:
+                rows[cells[0].strip('`')] = (
+                    int(cells[2].replace(',', '')),
+                    int(cells[3].replace(',', '')),
+                )
+            except ValueError:
+                continue
+    return rows
+
+
+def test_every_limit_is_documented_at_its_value():
+    from scmdao.core.work import LIMITS
+
+    documented = _documented_limits()
+    assert documented == {k: (v.soft, v.hard) for k, v in LIMITS.items()}
+
+
+@pytest.mark.parametrize('name', sorted(_documented_limits()))
+def test_each_limit_is_active_at_its_documented_value(name, capsys):
+    from scmdao.core.errors import InputError
+    from scmdao.core.work import check
+
+    soft, hard = _documented_limits()[name]
+    assert check(name, soft, 'k') == soft  # at the soft limit: runs, without a word
+    assert capsys.readouterr().err == ''
+    if soft < hard:
+        with pytest.raises(InputError, match=f'above the soft limit of {soft} .*--yes'):
+            check(name, soft + 1, 'k')
+        assert check(name, hard, 'k', allow_large=True) == hard
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and 'large run' in err[0] and ' GB' in err[0], err
+    for allow in (False, True):
+        with pytest.raises(InputError, match=f'above the hard limit of {hard} .*nothing was'):
+            check(name, hard + 1, 'k', allow_large=allow)
+
+
+MANEUVER = '[constraints.maneuver]\nmax_time = 5.0\n'
+LIMIT_CLI = [
+    (['map', 'cases/b_active.toml', '--grid', '51x50'], ['--grid 51x50', 'soft limit of 2500']),
+    (['map', 'cases/b_active.toml', '--grid', '201x200', '--yes'], ['hard limit of 40000']),
+    (['map', 'cases/b_active.toml', '--grid', '2000x2000'], ['4000000', 'hard limit of 40000']),
+    (['map', 'cases/b_active.toml', '--grid', '100000x100000'], ['hard limit of 40000']),
+    (['maneuver', A1, '--intervals', '201'], ['--intervals = 201', 'soft limit of 200']),
+    (['maneuver', A1, '--intervals', '1001', '--yes'], ['hard limit of 1000']),
+    (['maneuver', A1, '--intervals', '20000'], ['--intervals = 20000', 'hard limit of 1000']),
+    (['front', 'cases/c_sweep.toml', '--tmax', '3:8:21'], ['--tmax', '= 21', 'soft limit of 20']),
+    (['front', 'cases/c_sweep.toml', '--tmax', '3:8:101', '--yes'], ['hard limit of 100']),
+    (['front', 'cases/c_sweep.toml', '--tmax', '3:8:1000000000'], ['hard limit of 100']),
+    (['run', SPEED + MANEUVER + 'intervals = 201\n'], ['intervals = 201', 'soft limit of 200']),
+    (['run', SPEED + MANEUVER + 'intervals = 1001\n'], ['intervals = 1001', 'hard limit']),
+    (['run', SPEED + MANEUVER + f'[sweep]\nmax_time = {[5.0] * 21}\n'], ['soft limit of 20']),
+    (['run', SPEED + MANEUVER + f'[sweep]\nmax_time = {[5.0] * 101}\n'], ['hard limit of 100']),
+    (
+        ['run', SPEED + '[driver]\nname = "RandomRestart"\nmax_samples = 501\n'],
+        ['soft limit of 500'],
+    ),
+    (['run', SPEED + '[driver]\nname = "RandomRestart"\nmax_samples = 10001\n'], ['hard']),
+    (['run', SPEED + '[driver]\nname = "RandomRestart"\nsearch_batch = 501\n'], ['soft limit']),
+    (['run', SPEED + '[driver]\nname = "GlobalSearch"\nn_samples = 1025\n'], ['soft limit']),
+    (['run', SPEED + '[driver]\nname = "GlobalSearch"\nn_samples = 16385\n'], ['hard limit']),
+    (['run', SPEED + '[driver]\nname = "GlobalSearch"\nn_screen = 65\n'], ['soft limit of 64']),
+    (['run', SPEED + '[driver]\nname = "GlobalSearch"\nn_starts = 17\n'], ['soft limit of 16']),
+    (['run', SPEED + '[driver]\nname = "GlobalSearch"\nn_starts = 129\n'], ['hard limit of 128']),
+]
+
+
+@pytest.mark.parametrize(
+    'argv, words', LIMIT_CLI, ids=[f'{a[0]}-{i}' for i, (a, _) in enumerate(LIMIT_CLI)]
+)
+def test_a_run_above_a_limit_is_refused_before_it_starts(argv, words, tmp_path):
+    if argv[0] == 'run':
+        argv = ['run', _write(tmp_path, 'big.toml', argv[1]), '--n2-dir', tmp_path / 'n2']
+    assert_refused(cli(*argv, '--out', tmp_path / 'o', cwd=Path.cwd()), words)
+    assert not (tmp_path / 'o').exists()
+
+
+def test_yes_starts_a_large_run_after_its_estimate(tmp_path):
+    # past the soft limit with --yes: the estimate is printed before anything starts (here the
+    # run is then refused for another reason, so that nothing runs)
+    proc = cli(
+        'map',
+        'cases/b_active.toml',
+        '--grid',
+        '51x50',
+        '--yes',
+        '--x',
+        'wingspan',
+        '--out',
+        tmp_path / 'o',
+    )
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(err) == 2, err
+    assert err[0].startswith('scmdao: large run: --grid 51x50') and 'min and' in err[0], err
+    assert 'wingspan' in err[1]
+
+
+@pytest.mark.parametrize(
+    'call, words',
+    [
+        (lambda sc: sc.run_map(sc.load_case('cases/b_active.toml'), grid=(51, 50)), ['soft']),
+        (
+            lambda sc: sc.run_map(
+                sc.load_case('cases/b_active.toml'), grid=(201, 200), allow_large=True
+            ),
+            ['hard limit of 40000'],
+        ),
+        (lambda sc: sc.maneuver(None, intervals=1001), ['intervals = 1001', 'hard limit']),
+        (lambda sc: sc.maneuver_nlp(20000), ['intervals = 20000', 'hard limit']),
+        (lambda sc: sc.maneuver(None, starts=21), ['starts = 21', 'hard limit of 20']),
+        (lambda sc: sc.maneuver(None, start_load_factors=[1.5] * 21), ['start_load_factors']),
+        (
+            lambda sc: sc.map_grid(sc.load_case(A1), 'speed', 'cavitator_diameter', 10**9, 2),
+            ['hard limit'],
+        ),
+    ],
+)
+def test_api_limits(call, words):
+    import scmdao.api as sc
+
+    with pytest.raises(sc.InputError) as err:
+        call(sc)
+    for w in words:
+        assert w in str(err.value)
+
+
+# ---------------------------------------------------------------------------------------------
+# the API refuses what it cannot use, at the door (the findings' calls first)
+
+D = {'cavitator_diameter': 0.08, 'speed': 78.0}
+
+
+@pytest.mark.parametrize(
+    'call, words',
+    [
+        (lambda sc: sc.load_case(None), ['case file = None', 'path']),
+        (lambda sc: sc.load_case('a\x00b.toml'), ['not a path']),
+        (lambda sc: sc.trim(D, speed=[78, 80]), ['speed = [78, 80]', 'number']),
+        (lambda sc: sc.trim(D, load_factor=None), ['load_factor = None', 'number']),
+        (lambda sc: sc.trim(D, speed='90'), ["speed = '90'", 'number']),
+        (lambda sc: sc.trim(D, speed=True), ['speed = True', 'number']),
+        (lambda sc: sc.trim(D, guess=[0.0] * 14), ['guess has 14 entries', '15']),
+        (lambda sc: sc.trim(D, constrained='no'), ["constrained = 'no'", 'True or False']),
+        (lambda sc: sc.maneuver(D, env='water'), ["env = 'water'", 'Environment']),
+        (lambda sc: sc.maneuver(D, warm_start='x'), ["warm_start = 'x'", 'ManeuverResult']),
+        (lambda sc: sc.maneuver(D, speed='90'), ["speed = '90'", 'number']),
+        (lambda sc: sc.maneuver(D, limits=sc.DEFAULT_LIMITS), ['limits', 'ManeuverLimits']),
+        (lambda sc: sc.maneuver(D, start_load_factors=[0.5]), ['start_load_factors[0]', '>= 1']),
+        (lambda sc: sc.maneuver(D, level_guess='x'), ['level_guess']),
+        (lambda sc: sc.make_design({'speed': '90'}), ["'speed' = '90'", 'not a number']),
+        (lambda sc: sc.make_design({'speed': True}), ["'speed' = True", 'not a number']),
+        (lambda sc: sc.make_design('x'), ['design', 'mapping']),
+        (lambda sc: sc.cavitation_number('90', sc.DEFAULT_ENVIRONMENT), ["speed = '90'"]),
+        (lambda sc: sc.cavitation_number(0.0, sc.DEFAULT_ENVIRONMENT), ['speed = 0.0', '> 0']),
+        (lambda sc: sc.max_radius(0.08, 0.0), ['sigma = 0.0', '> 0']),
+        (lambda sc: sc.breguet_range(78.0, 150.0, 0.0), ['thrust = 0.0', '> 0']),
+        (lambda sc: sc.loads(None, [0.0] * 12, [0.0] * 6), ['vehicle = None', 'Vehicle']),
+        (lambda sc: sc.state_derivative(None, [0.0] * 11, [0.0] * 6), ['state has 11']),
+        (lambda sc: sc.casadi_functions(sc.vehicle_from_design(), 'SX'), ['casadi.SX']),
+        (lambda sc: sc.vehicle_from_design(None, env='water'), ["env = 'water'"]),
+        (lambda sc: sc.performance(None, sc.DEFAULT_ENVIRONMENT), ['design = None']),
+        (lambda sc: sc.read_map('nope.sql'), ['nope.sql']),
+        (lambda sc: sc.run_study(sc.load_case(A1), 'o', quiet='yes'), ["quiet = 'yes'"]),
+        (lambda sc: sc.run_map(sc.load_case(A1), grid=(3, True)), ['grid[1] = True']),
+        (lambda sc: sc.build_problem('cases/a1_reduced.toml'), ['case', 'Case']),
+        (lambda sc: sc.map_grid(sc.load_case(A1), 'speed', 'speed', 3, 3), ['must differ']),
+        (lambda sc: sc.case_from_dict(None), ['case = None', 'dict']),
+    ],
+)
+def test_api_refuses_at_the_door(call, words):
+    import scmdao.api as sc
+
+    with pytest.raises(sc.InputError) as err:
+        call(sc)
+    for w in words:
+        assert w in str(err.value), (w, str(err.value))
+
+
+def _deep(tmp_path, n=5000):
+    return _write(tmp_path, 'deep.toml', 'a = ' + '[' * n + ']' * n + '\n')
+
+
+def test_deep_case_file_cli(tmp_path):
+    assert_refused(cli('run', _deep(tmp_path)), ['deep.toml', 'nests', 'at most 16 levels'])
+
+
+def test_deep_case_file_api(tmp_path):
+    with pytest.raises(CaseError, match='nests'):
+        load_case(_deep(tmp_path))
+    with pytest.raises(CaseError, match='deeper than 16 levels'):
+        load_case(_deep(tmp_path, 30))
+
+
+def test_huge_case_file_is_refused_unread(tmp_path):
+    path = _write(tmp_path, 'huge.toml', '# ' + 'x' * (1 << 20) + '\n')
+    assert_refused(cli('run', path), ['huge.toml', 'bytes', 'at most 1048576'])
+
+
+# ---------------------------------------------------------------------------------------------
+# a broken compile cache is never trusted: the maneuver in a process of its own, its cache
+# entry broken (tests/core/test_compile_cache.py breaks it every other way, in this process)
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize('kind', ['truncated', 'json-not-json'])
+def test_broken_compile_cache_is_rebuilt_not_trusted(kind, tmp_path):
+    import subprocess
+    import sys
+
+    from scmdao.core import compile as cc
+    from scmdao.maneuver.solve import maneuver_nlp
+    from tests.cli import ENV
+
+    if cc.compiler() is None:
+        pytest.skip('no C compiler on this machine')
+    maneuver_nlp()  # the entry of the default problem, built or loaded into the session's cache
+    cache = tmp_path / 'cache'
+    cache.mkdir()
+    entry = sorted(cc.cache_dir().glob('scmdao_maneuver_*.json.sha256'))
+    assert entry, list(cc.cache_dir().iterdir())
+    stem = entry[-1].name[: -len('.json.sha256')]
+    for f in cc.cache_dir().glob(stem + '.*'):
+        shutil.copy(f, cache / f.name)
+    lib, side = cache / f'{stem}.so', cache / f'{stem}.json'
+    if kind == 'truncated':
+        lib.write_bytes(lib.read_bytes()[: lib.stat().st_size // 2])
+    else:
+        side.write_text('not json {')
+    proc = subprocess.run(
+        [sys.executable, '-m', 'scmdao.cli', 'maneuver', A1, '--out', tmp_path / 'o'],
+        env=dict(ENV, SCMDAO_CACHE_DIR=str(cache)),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])  # SIGBUS was -7
+    assert len(err) == 1 and 'warning: compile cache entry' in err[0], err
+    assert 'rebuilding it' in err[0] and 'Traceback' not in proc.stderr
+    assert (tmp_path / 'o' / 'maneuver.json').is_file()

@@ -40,6 +40,10 @@ class Limit:
         Estimated memory of one unit (MB), on top of ``base_megabytes``.
     base_megabytes : float
         Memory of the process before the first unit (MB).
+    exponent : float
+        The time grows as ``seconds * value ** exponent``.
+    per : str
+        What the estimate is of, when not the whole run (`` per maneuver solve``).
     """
 
     what: str
@@ -48,13 +52,19 @@ class Limit:
     seconds: float
     megabytes: float = 0.0
     base_megabytes: float = 400.0
+    exponent: float = 1.0
+    per: str = ''
 
 
 #: The limits, by name. The costs are measured on the nominal and the cases of ``cases/``
 #: (docs/studies.md, "Limits").
 LIMITS = {
     'map_points': Limit('map grid points', 2_500, 40_000, 1.2, 0.02),
-    'intervals': Limit('maneuver grid intervals', 200, 1_000, 0.06, 1.2),
+    # one maneuver solve of about 150 IPOPT iterations: 1.5 s at N = 40, growing as N^1.6
+    # (0.095 s per iteration at N = 160); 170 MB and 0.2 MB per interval
+    'intervals': Limit(
+        'maneuver grid intervals', 200, 1_000, 0.0041, 0.2, 170.0, 1.6, ' per maneuver solve'
+    ),
     'sweep': Limit('T_max values of a sweep', 20, 100, 150.0),
     'front': Limit('T_max values of a front', 20, 100, 300.0),
     'max_samples': Limit('random-search samples (driver.max_samples)', 500, 10_000, 2.0),
@@ -98,9 +108,9 @@ def estimate(name, value, ranks=1):
         ``about T and M GB``.
     """
     lim = LIMITS[name]
-    seconds = lim.seconds * value / max(ranks, 1)
+    seconds = lim.seconds * value**lim.exponent / max(ranks, 1)
     memory = (lim.base_megabytes + lim.megabytes * value) / 1024
-    return f'about {_duration(seconds)} and {memory:.1f} GB'
+    return f'about {_duration(seconds)} and {memory:.1f} GB{lim.per}'
 
 
 def check(name, value, key, allow_large=False, hard_only=False, ranks=1):
