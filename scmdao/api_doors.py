@@ -20,7 +20,6 @@ from scmdao.core.arguments import (
     boolean,
     checked,
     consistent,
-    design_or_none,
     instance,
     quantity,
     signal_vector,
@@ -32,6 +31,7 @@ from scmdao.dynamics import loads as _loads
 from scmdao.dynamics import vehicle as _vehicle
 from scmdao.geometry import design as _design
 from scmdao.geometry import mass as _mass
+from scmdao.geometry.design import design_or_none
 from scmdao.performance import breguet as _breguet
 
 POSITIVE = partial(quantity, positive=True)

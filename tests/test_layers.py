@@ -16,7 +16,7 @@ LAYERS = (
     ('maneuver',),
     ('performance',),
     ('maps', 'problem', 'drivers'),
-    ('cli', 'api', '__init__'),
+    ('cli', 'api', 'api_doors', '__init__'),
 )
 LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
 

@@ -9,7 +9,6 @@ and numpy arrays; `quantity` checks those by type only where their values are sy
 
 import functools
 import inspect
-from collections.abc import Mapping
 
 import casadi as ca
 import numpy as np
@@ -191,14 +190,3 @@ def checked(function, together=None, **checks):
         return function(*bound.args, **bound.kwargs)
 
     return door
-
-
-def design_or_none(key, value):
-    """None (the nominal), a `Design`, or a mapping of design values (checked when made)."""
-    from scmdao.geometry.design import Design
-
-    if value is None or isinstance(value, (Design, Mapping)):
-        return value
-    raise InputTypeError(
-        f'{key} = {shown(value)} must be a Design, a mapping of design values or None'
-    )

@@ -172,6 +172,31 @@ def make_design(values=None, **overrides):
     return d
 
 
+def design_or_none(key, value):
+    """
+    An argument that names a design: None (the nominal), a `Design` or a mapping of values.
+
+    The mapping's values are checked when the design is made (`make_design`).
+
+    Parameters
+    ----------
+    key : str
+        The argument's name, for the message.
+    value : object
+        The value.
+
+    Returns
+    -------
+    Design, Mapping or None
+        The value.
+    """
+    if value is None or isinstance(value, (Design, Mapping)):
+        return value
+    raise InputTypeError(
+        f'{key} = {shown(value)} must be a Design, a mapping of design values or None'
+    )
+
+
 def design_vector(design):
     """
     Return the eight design variables of ``design`` as a numpy array in `DESIGN_VARIABLES` order.

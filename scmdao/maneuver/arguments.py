@@ -9,9 +9,10 @@ the sizes (intervals, starts, start guesses) are held to their hard limits
 
 from scmdao.config.environment import Environment
 from scmdao.config.model_options import ModelOptions
-from scmdao.core.arguments import boolean, design_or_none, instance, optional_number, vector
+from scmdao.core.arguments import boolean, instance, optional_number, vector
 from scmdao.core.errors import InputError, InputTypeError, integer, number, shown
 from scmdao.core.work import check
+from scmdao.geometry.design import design_or_none
 from scmdao.maneuver.limits import ManeuverLimits
 
 #: The unknowns of a level trim (`scmdao.trim.residuals.TRIM_UNKNOWNS`).

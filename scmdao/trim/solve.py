@@ -17,11 +17,17 @@ from scmdao.config import registry
 from scmdao.config.environment import DEFAULT_ENVIRONMENT, Environment
 from scmdao.config.limits import DEFAULT_LIMITS, PLANING_DEPTH_RATIO, ControlLimits
 from scmdao.config.model_options import DEFAULT_OPTIONS, ModelOptions
-from scmdao.core.arguments import boolean, design_or_none, instance, optional_number, vector
+from scmdao.core.arguments import boolean, instance, optional_number, vector
 from scmdao.core.errors import number
 from scmdao.core.threads import after_ipopt_loaded
 from scmdao.dynamics.vehicle import Vehicle
-from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
+from scmdao.geometry.design import (
+    DESIGN_VARIABLES,
+    FIXED_PARAMETERS,
+    Design,
+    design_or_none,
+    make_design,
+)
 from scmdao.trim.constraints import as_list, configuration_constraints
 from scmdao.trim.residuals import (
     CONTROL_SLICE,
