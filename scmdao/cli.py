@@ -212,7 +212,8 @@ def _maneuver(args):
     intervals = args.intervals
     if intervals is None:
         intervals = man.get('intervals', DEFAULT_INTERVALS)
-    check('intervals', intervals, '--intervals', allow_large=args.yes)
+    key = '--intervals' if args.intervals is not None else 'constraints.maneuver.intervals'
+    check('intervals', intervals, key, allow_large=args.yes)
     out = writable_dir('--out', args.out or default_out(case.name, '_maneuver'))
     from scmdao.maneuver.transcription import ManeuverError
 

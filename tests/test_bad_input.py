@@ -732,9 +732,12 @@ def test_every_limit_is_documented_at_its_value():
 
 
 @pytest.mark.parametrize('name', sorted(_documented_limits()))
-def test_each_limit_is_active_at_its_documented_value(name, capsys):
+def test_each_limit_is_active_at_its_documented_value(name, capsys, monkeypatch):
+    from scmdao.core import work
     from scmdao.core.errors import InputError
     from scmdao.core.work import check
+
+    monkeypatch.setattr(work, '_announced', set())
 
     soft, hard = _documented_limits()[name]
     assert check(name, soft, 'k') == soft  # at the soft limit: runs, without a word
@@ -790,7 +793,10 @@ def test_a_run_above_a_limit_is_refused_before_it_starts(argv, words, tmp_path):
     assert not (tmp_path / 'o').exists()
 
 
-def test_yes_starts_a_large_run_after_its_estimate(tmp_path):
+def test_yes_starts_a_large_run_after_its_estimate(tmp_path, monkeypatch):
+    from scmdao.core import work
+
+    monkeypatch.setattr(work, '_announced', set())
     # past the soft limit with --yes: the estimate is printed before anything starts (here the
     # run is then refused for another reason, so that nothing runs)
     proc = cli(

@@ -77,6 +77,7 @@ LIMITS = {
 }
 
 YES = '--yes (allow_large=True in the API)'
+_announced = set()
 
 
 def _duration(seconds):
@@ -156,12 +157,13 @@ def check(name, value, key, allow_large=False, hard_only=False, ranks=1):
                 f'({estimate(name, value, ranks)}); allowed: at most {lim.soft}, or up to '
                 f'{lim.hard} with {YES}'
             )
-        print(
+        line = (
             f'scmdao: large run: {key} = {value} {lim.what} (soft limit {lim.soft}), '
-            f'{estimate(name, value, ranks)}; starting it as asked',
-            file=sys.stderr,
-            flush=True,
+            f'{estimate(name, value, ranks)}; starting it as asked'
         )
+        if line not in _announced:  # once per process (a sweep's points are checked again)
+            _announced.add(line)
+            print(line, file=sys.stderr, flush=True)
     return value
 
 
