@@ -922,38 +922,46 @@ def test_huge_case_file_is_refused_unread(tmp_path):
 # entry broken (tests/core/test_compile_cache.py breaks it every other way, in this process)
 
 
-@pytest.mark.integration
-@pytest.mark.parametrize('kind', ['truncated', 'json-not-json'])
-def test_broken_compile_cache_is_rebuilt_not_trusted(kind, tmp_path):
+def _maneuver_process(out, cache):
     import subprocess
     import sys
 
-    from scmdao.core import compile as cc
-    from scmdao.maneuver.solve import maneuver_nlp
     from tests.cli import ENV
 
-    if cc.compiler() is None:
-        pytest.skip('no C compiler on this machine')
-    maneuver_nlp()  # the entry of the default problem, built or loaded into the session's cache
-    cache = tmp_path / 'cache'
-    cache.mkdir()
-    entry = sorted(cc.cache_dir().glob('scmdao_maneuver_*.json.sha256'))
-    assert entry, list(cc.cache_dir().iterdir())
-    stem = entry[-1].name[: -len('.json.sha256')]
-    for f in cc.cache_dir().glob(stem + '.*'):
-        shutil.copy(f, cache / f.name)
-    lib, side = cache / f'{stem}.so', cache / f'{stem}.json'
-    if kind == 'truncated':
-        lib.write_bytes(lib.read_bytes()[: lib.stat().st_size // 2])
-    else:
-        side.write_text('not json {')
-    proc = subprocess.run(
-        [sys.executable, '-m', 'scmdao.cli', 'maneuver', A1, '--out', tmp_path / 'o'],
+    return subprocess.run(
+        [sys.executable, '-m', 'scmdao.cli', 'maneuver', A1, '--out', out],
         env=dict(ENV, SCMDAO_CACHE_DIR=str(cache)),
         capture_output=True,
         text=True,
         timeout=600,
     )
+
+
+@pytest.fixture(scope='module')
+def maneuver_cache(tmp_path_factory):
+    """A cache holding the one entry that `scmdao maneuver` builds, built by a run of its own."""
+    from scmdao.core import compile as cc
+
+    if cc.compiler() is None:
+        pytest.skip('no C compiler on this machine')
+    root = tmp_path_factory.mktemp('maneuver_cache')
+    proc = _maneuver_process(root / 'o', root / 'cache')
+    assert proc.returncode == 0 and proc.stderr == '', proc.stderr[-2000:]
+    (marker,) = (root / 'cache').glob('*.json.sha256')
+    return root / 'cache', marker.name[: -len('.json.sha256')]
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize('kind', ['truncated', 'json-not-json'])
+def test_broken_compile_cache_is_rebuilt_not_trusted(kind, maneuver_cache, tmp_path):
+    cache = tmp_path / 'cache'
+    shutil.copytree(maneuver_cache[0], cache)
+    lib, side = cache / f'{maneuver_cache[1]}.so', cache / f'{maneuver_cache[1]}.json'
+    if kind == 'truncated':
+        lib.write_bytes(lib.read_bytes()[: lib.stat().st_size // 2])
+    else:
+        side.write_text('not json {')
+    proc = _maneuver_process(tmp_path / 'o', cache)
     err = proc.stderr.strip().splitlines()
     assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])  # SIGBUS was -7
     assert len(err) == 1 and 'warning: compile cache entry' in err[0], err
