@@ -10,7 +10,6 @@ import json
 import os
 import signal
 import time
-from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
@@ -29,6 +28,7 @@ from scmdao.core.output import (
     write_text_atomic,
 )
 from scmdao.core.parallel import world_comm
+from scmdao.core.paths import check_outputs, inside
 from scmdao.core.recording import (
     add_recorders,
     check_recorder,
@@ -38,6 +38,7 @@ from scmdao.core.recording import (
     recorder_files,
     stamp_recorders,
 )
+from scmdao.core.work import check_case_work
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
 from scmdao.geometry.mass import mass_properties
 from scmdao.performance.breguet import breguet_range
@@ -47,6 +48,8 @@ from scmdao.problem.progress import ProgressRecorder, constraint_violations
 from scmdao.problem.sensitivity import study_sensitivities
 from scmdao.trim.solve import TrimError, trim
 
+#: The files a study writes into its output folder (each checked to resolve inside it).
+STUDY_OUTPUTS = ('cases.sql', 'summary.json', 'report.md', 'history.png', 'configuration.png')
 #: Constraint tolerance (in each constraint's own units) for a study to count as a success.
 FEASIBILITY_TOL = 1e-6
 #: The plots of a study (made from its recorder alone).
@@ -399,7 +402,7 @@ def write_n2(prob, n2_dir, name):
     Path
         The file written (under MPI: by the problem's rank 0; call it on every rank).
     """
-    target = Path(n2_dir) / f'{name}.html'
+    target = inside(n2_dir, f'{name}.html', option='--n2-dir')
     target.parent.mkdir(parents=True, exist_ok=True)
     om.n2(prob, outfile=str(target), show_browser=False, title=f'scmdao: {name}')
     return target
@@ -501,6 +504,7 @@ def run_study(
     resume=False,
     kind='study',
     reports=False,
+    allow_large=False,
 ):
     """
     Run a case's driver with a recorder and write its summary, report and N2 diagram.
@@ -531,6 +535,8 @@ def run_study(
     reports : bool
         Write OpenMDAO's reports (`scmdao.core.recording.REPORTS`) under ``out_dir``
         (``out_dir/<case>_out/reports``).
+    allow_large : bool
+        Allow sizes of the case above their soft limits (`scmdao.core.work`; ``--yes``).
 
     Returns
     -------
@@ -547,6 +553,7 @@ def run_study(
         ``status: "interrupted"``.
     """
     check_case(case)
+    check_case_work(case, allow_large)
     if resume and case.driver['name'] == 'GlobalSearch':
         # a resume starts the driver from the last recorded design; GlobalSearch does not start
         # from a design (it samples the whole box), so it would redo every stage
@@ -558,9 +565,9 @@ def run_study(
     comm = world_comm()
     if comm is not None and resume:
         raise InputError('--resume is for serial runs; run the resumed study without mpiexec')
-    out = writable_dir('--out', out_dir)
+    out = check_outputs(writable_dir('--out', out_dir), STUDY_OUTPUTS)
     if n2_dir is not None:
-        writable_dir('--n2-dir', n2_dir)
+        check_outputs(writable_dir('--n2-dir', n2_dir), [f'{case.name}.html'], '--n2-dir')
     with locked(out, comm), interruptible():
         return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports)
 
@@ -580,7 +587,7 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
     new_recording_dir(
         out, comm, clear=True, stale=('summary.json', 'report.md', *PLOTS, PLOTS_NOTE)
     )
-    add_recorders(prob.driver, om.SqliteRecorder(str(out / 'cases.sql')))
+    add_recorders(prob.driver, om.SqliteRecorder(str(inside(out, 'cases.sql'))))
     devnull = None
     if not quiet:
         # on every rank (recorders must match), printing on rank 0 only
@@ -627,7 +634,7 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
         s = _stopped_summary(
             case, out, wall, resumed, signal=signal.Signals(interrupted.signum).name
         )
-        try_write_text(out / 'summary.json', json.dumps(s, indent=2))
+        try_write_text(inside(out, 'summary.json'), json.dumps(s, indent=2))
         interrupted.summary, interrupted.out_dir = s, out
     raise interrupted
 
@@ -697,8 +704,8 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm, done):
     write_final(
         out,
         [
-            (out / 'summary.json', json.dumps(summary, indent=2)),
-            (out / 'report.md', report_text(summary)),
+            (inside(out, 'summary.json'), json.dumps(summary, indent=2)),
+            (inside(out, 'report.md'), report_text(summary)),
         ],
         lambda: write_plots(out / 'cases.sql', out),
         list(PLOTS),
@@ -709,7 +716,13 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm, done):
 
 
 def run_sweep(
-    case, out_dir, quiet=False, n2_dir='n2_diagrams', opts=DEFAULT_OPTIONS, reports=False
+    case,
+    out_dir,
+    quiet=False,
+    n2_dir='n2_diagrams',
+    opts=DEFAULT_OPTIONS,
+    reports=False,
+    allow_large=False,
 ):
     """
     Run a case once per maximum maneuver time of its ``[sweep]``, tightest last.
@@ -734,6 +747,8 @@ def run_sweep(
         Model options.
     reports : bool
         Write OpenMDAO's reports of each point under its directory.
+    allow_large : bool
+        Allow sizes of the case (its sweep, grid and samples) above their soft limits.
 
     Returns
     -------
@@ -742,6 +757,7 @@ def run_sweep(
         ``design``, ``out``.
     """
     check_case(case)
+    check_case_work(case, allow_large)
     if case.sweep is None:
         raise InputError(f'case {case.name!r} has no [sweep]; run it with run_study')
     out = writable_dir('--out', out_dir)
@@ -767,10 +783,10 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
         point.maneuver['max_time'] = tmax
         point.design = dict(start)
         point.name = f'{case.name}_tmax_{tmax:g}'
-        sub = out / f'tmax_{tmax:g}'
+        sub = inside(out, f'tmax_{tmax:g}')
         try:
             s = run_study(
-                point, sub, quiet=quiet, n2_dir=None, opts=opts, kind='sweep', reports=reports
+                point, sub, quiet, None, opts, kind='sweep', reports=reports, allow_large=True
             )
         except RunInterrupted as err:
             if rank == 0:
@@ -782,7 +798,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
                     'interrupted_point': str(sub),
                     'points_done': rows,
                 }
-                try_write_text(out / 'summary.json', json.dumps(done, indent=2))
+                try_write_text(inside(out, 'summary.json'), json.dumps(done, indent=2))
                 err.out_dir = out
             raise
         if comm is not None:
@@ -830,7 +846,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
     rows.sort(key=lambda q: order[q['max_time_s']])
     if rank != 0:
         return rows
-    write_text_atomic(out / 'sweep.json', json.dumps(rows, indent=2))
+    write_text_atomic(inside(out, 'sweep.json'), json.dumps(rows, indent=2))
     lines = [
         f'# {case.name}: optimal range against the maneuver time limit',
         '',
@@ -844,5 +860,5 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
             f'{_fmt(r["range_m"], ".1f")} | {_fmt(r["maneuver_time_s"], ".3f")} | '
             f'{_fmt(d.get("cavitator_diameter"), ".4f")} | {_fmt(d.get("speed"), ".2f")} |'
         )
-    write_text_atomic(out / 'sweep.md', '\n'.join(lines) + '\n')
+    write_text_atomic(inside(out, 'sweep.md'), '\n'.join(lines) + '\n')
     return rows

@@ -104,9 +104,16 @@ FD_DESIGN = {'fin_span': 0.22, 'fin_root_x': 3.8}
     ],
 )
 def test_component_partials_match_central_fd(values, rtol):
-    """-lam_p against central finite differences of the optimal objective, every input."""
+    """
+    -lam_p against central finite differences of the optimal objective, every input.
+
+    The derivative of a solution is that of its branch: the finite-difference points are solved
+    from the base solution (``warm_start=True``), so that they stay on it. Cold solves 1e-5
+    apart can end on neighbouring local minima that differ by up to 1e-4 s (docs/model.md 12.5),
+    which no difference quotient at that step survives.
+    """
     prob = check_component_partials(
-        Maneuver(),
+        Maneuver(warm_start=True),
         values,
         method='fd',
         form='central',
