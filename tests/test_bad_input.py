@@ -453,6 +453,10 @@ RECORDERS = {
     'sqlite-without-cases': ['holds no OpenMDAO driver cases'],
     'foreign-problem': ['another problem'],
     'missing': ['no recorder file'],
+    # a recorder that would run its author's code when OpenMDAO unpickles it (issue of the
+    # untrusted files; tests/test_untrusted_recorders.py has every table and the MPI file)
+    'payload-system-metadata': ['system_metadata', 'subprocess.check_call', 'refused'],
+    'payload-solver-metadata': ['solver_metadata', 'subprocess.check_call', 'refused'],
 }
 
 
@@ -475,6 +479,11 @@ def _recorder(kind, a1_run, tmp_path):
         con.close()
     elif kind == 'foreign-problem':
         _foreign(rec)
+    elif kind.startswith('payload-'):
+        from tests.test_untrusted_recorders import plant
+
+        rec.write_bytes(src)
+        plant(rec, kind.removeprefix('payload-').replace('-', '_'), tmp_path / 'ran')
     return rec
 
 
@@ -483,6 +492,7 @@ def test_plot_refuses_a_bad_recorder(kind, a1_run, tmp_path):
     rec = _recorder(kind, a1_run, tmp_path)
     assert_refused(cli('plot', rec), RECORDERS[kind])
     assert not (rec.parent / 'history.png').exists()
+    assert not (tmp_path / 'ran').exists()  # no planted payload ran
 
 
 @pytest.mark.parametrize('kind', [k for k in RECORDERS if k != 'missing'])
@@ -490,9 +500,13 @@ def test_resume_refuses_a_bad_recorder(kind, a1_run, tmp_path):
     rec = _recorder(kind, a1_run, tmp_path)
     before = rec.read_bytes()
     words = ['does not record which case'] if kind == 'foreign-problem' else RECORDERS[kind]
+    if kind.startswith('payload-'):
+        words = ['--resume', 'subprocess.check_call']
     proc = cli('run', A1, '--out', rec.parent, '--resume', '--quiet', '--n2-dir', tmp_path)
     assert_refused(proc, words)
     assert rec.read_bytes() == before
+    assert not (rec.parent / 'cases.part1.sql').exists()
+    assert not (tmp_path / 'ran').exists()
 
 
 @pytest.mark.parametrize(
