@@ -55,12 +55,12 @@ def maneuver_arguments(
     level_guess,
 ):
     """
-    The arguments of ``maneuver``, checked, in its order.
+    Check the arguments of ``maneuver`` (its types, values and work limits) before any work.
 
-    Returns
-    -------
-    tuple
-        The arguments (numbers as floats, sequences as tuples or arrays).
+    Raises
+    ------
+    InputError
+        On the first argument that ``maneuver`` cannot use, naming it and what is allowed.
     """
     from scmdao.maneuver.transcription import ManeuverResult
 
@@ -89,19 +89,3 @@ def maneuver_arguments(
     raise_on_failure = boolean('raise_on_failure', raise_on_failure)
     max_wall_time = optional_number('max_wall_time', max_wall_time, positive=True)
     level_guess = vector('level_guess', level_guess, N_TRIM_UNKNOWNS, optional=True)
-    return (
-        design,
-        speed,
-        heading_change_deg,
-        intervals,
-        env,
-        opts,
-        limits,
-        fixed_time,
-        warm_start,
-        start_load_factors,
-        starts,
-        raise_on_failure,
-        max_wall_time,
-        level_guess,
-    )

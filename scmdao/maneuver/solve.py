@@ -291,37 +291,8 @@ def maneuver(
         On an argument of the wrong type or value (`scmdao.maneuver.arguments`), checked
         before any work: a number of intervals or starts above its hard limit included.
     """
-    (
-        design,
-        speed,
-        heading_change_deg,
-        intervals,
-        env,
-        opts,
-        limits,
-        fixed_time,
-        warm_start,
-        start_load_factors,
-        starts,
-        raise_on_failure,
-        max_wall_time,
-        level_guess,
-    ) = maneuver_arguments(
-        design,
-        speed,
-        heading_change_deg,
-        intervals,
-        env,
-        opts,
-        limits,
-        fixed_time,
-        warm_start,
-        start_load_factors,
-        starts,
-        raise_on_failure,
-        max_wall_time,
-        level_guess,
-    )
+    # every argument checked at the door, before any work (its types, values and limits)
+    maneuver_arguments(**locals())
     d = _design(design, speed)
     heading_change_deg = number('heading_change_deg', heading_change_deg, positive=True)
     intervals = integer('intervals', intervals, minimum=4)
