@@ -23,6 +23,9 @@ import scmdao.api as sc
 from scmdao.core.errors import InputError
 
 SETTINGS = dict(deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+#: The physics core takes any float, and a zero speed or diameter gives inf or nan with numpy's
+#: RuntimeWarning, as numpy does: a value, not an exception, so the fuzz does not print them.
+pytestmark = pytest.mark.filterwarnings('ignore::RuntimeWarning')
 
 # ---------------------------------------------------------------------------------------------
 # case files: TOML text
