@@ -34,40 +34,12 @@ import numpy as np
 
 os.environ.setdefault('OPENMDAO_REPORTS', '0')
 
+from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: SPEC 12: design changes from the nominal, and the reference's 40 deg turn time (s).
-DESIGNS = {
-    'nominal': ({}, 4.9927),
-    'A1': ({'cavitator_diameter': 0.0404, 'speed': 172.0734}, 5.5508),
-    'B_active': ({'cavitator_diameter': 0.0432, 'speed': 175.8683}, 5.4764),
-    'A2': (
-        {
-            'cavitator_diameter': 0.0400,
-            'fin_span': 0.1500,
-            'fin_root_x': 2.2975,
-            'radius': 0.0957,
-            'length': 4.0823,
-            'cone_length': 0.4082,
-            'aft_length': 0.0798,
-            'speed': 112.4102,
-        },
-        3.8070,
-    ),
-    'C_active': (
-        {
-            'cavitator_diameter': 0.0412,
-            'fin_span': 0.1508,
-            'fin_root_x': 2.4486,
-            'radius': 0.0943,
-            'length': 4.1244,
-            'cone_length': 0.4370,
-            'aft_length': 0.1013,
-            'speed': 112.7372,
-        },
-        4.3612,
-    ),
-}
+DESIGNS = REFERENCE_DESIGNS
 NAMES = list(DESIGNS)
 #: The reference's design changes: T(B-active)/T(A1) - 1 and T(C-active)/T(A2) - 1.
 REFERENCE_CHANGES = {'A1->B_active': 5.4764 / 5.5508 - 1, 'A2->C_active': 4.3612 / 3.8070 - 1}

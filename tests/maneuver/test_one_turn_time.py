@@ -18,34 +18,11 @@ import pytest
 
 import scmdao.api as sc
 from scmdao.geometry.design import DESIGN_INPUTS
+from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS
 
 ROOT = Path(__file__).resolve().parents[2]
 NOMINAL = dict(sc.nominal_design())
-SPEC12 = {
-    'nominal': {},
-    'A1': {'cavitator_diameter': 0.0404, 'speed': 172.0734},
-    'B_active': {'cavitator_diameter': 0.0432, 'speed': 175.8683},
-    'A2': {
-        'cavitator_diameter': 0.0400,
-        'fin_span': 0.15,
-        'fin_root_x': 2.2975,
-        'radius': 0.0957,
-        'length': 4.0823,
-        'cone_length': 0.4082,
-        'aft_length': 0.0798,
-        'speed': 112.4102,
-    },
-    'C_active': {
-        'cavitator_diameter': 0.0412,
-        'fin_span': 0.1508,
-        'fin_root_x': 2.4486,
-        'radius': 0.0943,
-        'length': 4.1244,
-        'cone_length': 0.4370,
-        'aft_length': 0.1013,
-        'speed': 112.7372,
-    },
-}
+SPEC12 = {name: changes for name, (changes, _) in REFERENCE_DESIGNS.items()}
 
 
 def _random(k):
