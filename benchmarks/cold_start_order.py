@@ -37,6 +37,9 @@ def _designs():
 
     nom = nominal_design()
     out = [('nominal', nom), ('a1', {**nom, **json.loads(A1.read_text())['design']})]
+    from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS, reference_design
+
+    out += [(f'reference {n}', reference_design(n)) for n in REFERENCE_DESIGNS if n != 'nominal']
     random = json.loads(DESIGNS.read_text())['designs']
     return out + [(f'random {k}', d) for k, d in enumerate(random)]
 
@@ -106,6 +109,41 @@ def _score(rows, order):
     return same, solved, fails, max(off, default=0.0), its
 
 
+#: Rules scored against the fastest of all five guesses: (order of all five, converged starts kept).
+RULES = (
+    ((1.5, 2.0, 1.2, 2.5, 3.0), 1),
+    ((1.5, 2.5, 2.0, 1.2, 3.0), 1),
+    ((1.5, 2.0, 1.2, 2.5, 3.0), 2),
+    ((1.5, 2.0, 1.2, 2.5, 3.0), 3),
+)
+
+
+def _score_rule(rows, order, keep):
+    """A rule's answer against the fastest converged of all five guesses, and its iterations."""
+    within, solved, worst, its = 0, 0, 0.0, []
+    for r in rows:
+        st = {float(k): v for k, v in r['starts'].items()}
+        every = [v['T'] for v in st.values() if v and v['ok']]
+        it, got = 0, []
+        for n in order:
+            v = st.get(n)
+            if v is None:
+                continue
+            it += v['it']
+            if v['ok']:
+                got.append(v['T'])
+                if len(got) == keep:
+                    break
+        its.append(it)
+        if not got:
+            continue
+        solved += 1
+        rel = (min(got) - min(every)) / min(every)
+        within += rel <= 2e-3
+        worst = max(worst, rel)
+    return within, solved, worst, its
+
+
 def _multi_iterations(rows):
     its = []
     for r in rows:
@@ -147,6 +185,17 @@ def main():
         )
     its = _multi_iterations(rows)
     print(f'| multi-start (all three) | - | - | - | {np.median(its):g} / {max(its)} |')
+    print(
+        '\n| rule (order, converged starts kept) | within 0.2 % of the fastest of all five | '
+        'worst excess | iterations med / max |'
+    )
+    print('|---|---:|---:|---:|')
+    for order, keep in RULES:
+        within, solved, worst, its = _score_rule(rows, order, keep)
+        print(
+            f'| {", ".join(f"{n:g}" for n in order)}; {keep} | {within} / {solved} | '
+            f'{100 * worst:.2f} % | {np.median(its):g} / {max(its)} |'
+        )
 
 
 if __name__ == '__main__':
