@@ -195,14 +195,16 @@ def test_one_cold_start_unless_more_are_asked_for():
     from scmdao.maneuver.solve import START_LOAD_FACTORS
 
     one = maneuver(intervals=20, starts=1)
-    first = maneuver(intervals=20, start_load_factors=START_LOAD_FACTORS[:1])
+    first = maneuver(intervals=20, start_load_factors=START_LOAD_FACTORS[:1], starts=1)
     # the first guess converges on the nominal: the default call is that one solve
     assert one.time == first.time and one.iterations_total == first.iterations
     three = maneuver(intervals=20, starts=3)
     two = maneuver(intervals=20)  # the default: the faster of the first two converged starts
     assert one.iterations_total < two.iterations_total < three.iterations_total
     assert three.time <= two.time <= one.time
-    singles = [maneuver(intervals=20, start_load_factors=(n,)).time for n in START_LOAD_FACTORS]
+    singles = [
+        maneuver(intervals=20, start_load_factors=(n,), starts=1).time for n in START_LOAD_FACTORS
+    ]
     assert three.time == pytest.approx(min(singles), rel=1e-9)
     assert three.time <= one.time
 
