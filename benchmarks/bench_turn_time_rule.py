@@ -1,6 +1,7 @@
 """
 What one turn time per design costs: a study with the maneuver solved cold at every design
-(the rule on main) against warm starts from the previous design, side by side in one run.
+(the rule on main: the faster of two converged cold starts) against warm starts from the
+previous design, side by side in one run.
 
 For each study it builds the case's problem twice, the Maneuver component's ``warm_start``
 False (main) and True, runs the driver, and prints the maneuver solves, their IPOPT iterations,
