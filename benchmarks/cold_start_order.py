@@ -78,6 +78,21 @@ def _solve_all_starts(item):
     return {'name': name, 'trim': True, 'starts': starts}
 
 
+def _walk(starts, order, keep):
+    """Try the guesses in order until ``keep`` converged: (iterations spent, converged times)."""
+    it, got = 0, []
+    for n in order:
+        v = starts.get(n)
+        if v is None:
+            continue
+        it += v['it']
+        if v['ok']:
+            got.append(v['T'])
+            if len(got) == keep:
+                break
+    return it, got
+
+
 def _score(rows, order):
     """Single-start answer of an order against the multi-start answer, and iterations."""
     same = solved = fails = 0
@@ -85,15 +100,8 @@ def _score(rows, order):
     for r in rows:
         st = {float(k): v for k, v in r['starts'].items()}
         multi = [v['T'] for n in DEFAULT if (v := st.get(n)) and v['ok']]
-        it, got = 0, None
-        for n in (*order, *FALLBACK):
-            v = st.get(n)
-            if v is None:
-                continue
-            it += v['it']
-            if v['ok']:
-                got = v['T']
-                break
+        it, times = _walk(st, (*order, *FALLBACK), 1)
+        got = times[0] if times else None
         its.append(it)
         if got is None:
             fails += 1
@@ -124,16 +132,7 @@ def _score_rule(rows, order, keep):
     for r in rows:
         st = {float(k): v for k, v in r['starts'].items()}
         every = [v['T'] for v in st.values() if v and v['ok']]
-        it, got = 0, []
-        for n in order:
-            v = st.get(n)
-            if v is None:
-                continue
-            it += v['it']
-            if v['ok']:
-                got.append(v['T'])
-                if len(got) == keep:
-                    break
+        it, got = _walk(st, order, keep)
         its.append(it)
         if not got:
             continue

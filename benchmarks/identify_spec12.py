@@ -34,7 +34,7 @@ import numpy as np
 
 os.environ.setdefault('OPENMDAO_REPORTS', '0')
 
-from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS  # noqa: E402
+from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS, reference_design  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -139,7 +139,7 @@ def _solve(args):
     name, changes = args
     import scmdao.api as sc
 
-    d = sc.make_design({**dict(sc.nominal_design()), **DESIGNS[name][0]})
+    d = sc.make_design(reference_design(name))
     t0 = time.perf_counter()
     try:
         r = sc.maneuver(d, limits=_limits(changes))
@@ -274,7 +274,7 @@ def estimates():
 
     rows = []
     for n in NAMES:
-        d = sc.make_design({**dict(sc.nominal_design()), **DESIGNS[n][0]})
+        d = sc.make_design(reference_design(n))
         v = sc.vehicle_from_design(d)
         sigma = float(sc.cavitation_number(d.speed, v.env))
         drag = 0.5 * 1000.0 * d.speed**2 * math.pi * d.cavitator_diameter**2 / 4

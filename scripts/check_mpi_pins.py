@@ -17,6 +17,7 @@ Exit status 0 when everything resolves to its pin, 1 otherwise.
 """
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -80,7 +81,7 @@ def download(python, name, pins_file, dest):
         ],
         capture_output=True,
         text=True,
-        env={**_environ(), **env},
+        env={**os.environ, **env},
     )
     if p.returncode != 0:
         raise SystemExit(f'check_mpi_pins: pip download {name} failed:\n{p.stderr[-2000:]}')
@@ -88,12 +89,6 @@ def download(python, name, pins_file, dest):
     if not new:  # already downloaded under another name
         new = [f for f in dest.iterdir() if _name_version(f)[0] == canonicalize_name(name)]
     return new[0]
-
-
-def _environ():
-    import os
-
-    return dict(os.environ)
 
 
 def _name_version(path):

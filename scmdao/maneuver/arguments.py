@@ -64,11 +64,11 @@ def maneuver_arguments(
     """
     from scmdao.maneuver.transcription import ManeuverResult
 
-    design = design_or_none('design', design)
-    speed = optional_number('speed', speed, positive=True)
-    heading_change_deg = number('heading_change_deg', heading_change_deg, positive=True)
+    design_or_none('design', design)
+    optional_number('speed', speed, positive=True)
+    number('heading_change_deg', heading_change_deg, positive=True)
     intervals = nlp_arguments(intervals, env, opts, limits, 1, None)[0]
-    fixed_time = optional_number('fixed_time', fixed_time, positive=True)
+    optional_number('fixed_time', fixed_time, positive=True)
     instance('warm_start', warm_start, ManeuverResult, optional=True)
     if warm_start is not None and len(getattr(warm_start, 't', ())) != intervals + 1:
         raise InputError(
@@ -81,11 +81,9 @@ def maneuver_arguments(
             'factors >= 1'
         )
     check('start_load_factors', len(start_load_factors), 'start_load_factors (its length)')
-    start_load_factors = tuple(
-        number(f'start_load_factors[{k}]', n, minimum=1.0) for k, n in enumerate(start_load_factors)
-    )
-    starts = integer('starts', starts, minimum=1)
-    check('starts', starts, 'starts')
-    raise_on_failure = boolean('raise_on_failure', raise_on_failure)
-    max_wall_time = optional_number('max_wall_time', max_wall_time, positive=True)
-    level_guess = vector('level_guess', level_guess, N_TRIM_UNKNOWNS, optional=True)
+    for k, n in enumerate(start_load_factors):
+        number(f'start_load_factors[{k}]', n, minimum=1.0)
+    check('starts', integer('starts', starts, minimum=1), 'starts')
+    boolean('raise_on_failure', raise_on_failure)
+    optional_number('max_wall_time', max_wall_time, positive=True)
+    vector('level_guess', level_guess, N_TRIM_UNKNOWNS, optional=True)

@@ -18,11 +18,10 @@ import pytest
 
 import scmdao.api as sc
 from scmdao.geometry.design import DESIGN_INPUTS
-from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS
+from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS, reference_design
 
 ROOT = Path(__file__).resolve().parents[2]
 NOMINAL = dict(sc.nominal_design())
-SPEC12 = {name: changes for name, (changes, _) in REFERENCE_DESIGNS.items()}
 
 
 def _random(k):
@@ -85,14 +84,14 @@ def _check_one_turn_time(design):
 @pytest.mark.integration
 @pytest.mark.parametrize('name', ['A1', 'A2'])
 def test_one_turn_time_at_the_reference_designs(name):
-    _check_one_turn_time({**NOMINAL, **SPEC12[name]})
+    _check_one_turn_time(reference_design(name))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
     'design',
-    [{**NOMINAL, **SPEC12[n]} for n in SPEC12] + [_random(k) for k in (0, 1, 3, 4, 5)],
-    ids=[*SPEC12, 'random0', 'random1', 'random3', 'random4', 'random5'],
+    [reference_design(n) for n in REFERENCE_DESIGNS] + [_random(k) for k in (0, 1, 3, 4, 5)],
+    ids=[*REFERENCE_DESIGNS, 'random0', 'random1', 'random3', 'random4', 'random5'],
 )
 def test_one_turn_time_at_ten_designs(design):
     _check_one_turn_time(design)
