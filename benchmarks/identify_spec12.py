@@ -5,8 +5,10 @@ The data are the five designs of SPEC 12 (the nominal, A1 = B-relaxed, B-active,
 C-active optima of the reference, full design vectors) and their 40 deg turn times. For each
 candidate structure of the maneuver model it
 
-1. evaluates T at the five designs with the scalars on main (one cold solve each, the study's own
-   rule: `scmdao.api.maneuver` with its default starts);
+1. evaluates T at the five designs with the scalars on main (the study's own rule:
+   `scmdao.api.maneuver` with its default starts). Main is the model of docs/model.md section 5:
+   the cavitator limit at the reference's 4.5 deg, the memory-rotation limit calibrated on the
+   nominal turn alone, so its T at the other four designs are predictions;
 2. fits the candidate's free scalars (at most three, each a physical quantity bounded by a
    plausible range stated before the fit) by least squares on log T over the five designs
    (``scipy.optimize.least_squares``, bounded, finite differences of 2 % in log of the scalar);
@@ -80,8 +82,8 @@ SCALARS = {
 
 #: Candidate structures: (what, why, fixed changes from main, free scalars).
 CANDIDATES = {
-    'main': (
-        'the model on main: memory-rotation limit and cavitator limit',
+    'both_fitted': (
+        'the structure on main, both limits fitted: memory-rotation limit and cavitator limit',
         'docs/model.md 13.2: the cavity memory bounds the rate, the cavitator the force',
         {},
         ('max_memory_rotation', 'cavitator_angle_max'),

@@ -28,9 +28,9 @@ class ControlLimits:
     #: leaves room for the reference's reduced-set optima (1.45 x the nominal 18.3 kN in level
     #: trim) to turn at n = 2 (+35 %) and maneuver: docs/model.md, section 3.5
     thrust_max: float = 40000.0
-    #: calibrated on the reference's A1 turn, 1.11 x the nominal time (docs/model.md, section 5;
-    #: scmdao.maneuver.calibration)
-    cavitator_angle_max: float = 0.0999072783766837
+    #: 4.5 deg, the angle at which the reference's A2 level trim holds its cavitator (SPEC
+    #: section 12); not fitted (docs/model.md, sections 3.5 and 13.5)
+    cavitator_angle_max: float = float(np.deg2rad(4.5))
     fin_angle_max: float = np.deg2rad(15.0)
 
     def __post_init__(self):

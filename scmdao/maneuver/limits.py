@@ -49,7 +49,7 @@ class ManeuverLimits:
     max_roll_rate: float = 3.0
     max_turn_rate: float = 1.0
     max_incidence: float = 0.01
-    max_memory_rotation: float = 0.006788446727248401
+    max_memory_rotation: float = 0.0067712521286304615
     max_time: float = 60.0
     min_time: float = 0.2
 

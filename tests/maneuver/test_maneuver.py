@@ -26,9 +26,9 @@ def nominal():
 def test_nominal_figure_and_exact_trims(nominal):
     r = nominal
     assert r.success
-    # SPEC section 10: the nominal vehicle turns 40 deg at 78 m/s in 4.99 s (calibrated: the
-    # memory-rotation limit, docs/model.md section 5), within 2 %
-    assert r.time == pytest.approx(4.99, rel=0.02)
+    # SPEC sections 10, 12: the nominal vehicle turns 40 deg at 78 m/s in 4.9927 s (calibrated:
+    # the memory-rotation limit, docs/model.md section 5), within 2 %
+    assert r.time == pytest.approx(4.9927, rel=0.02)
     # start and end are exact level trims of the same model
     assert r.trim_residual_norm[0] < 1e-8
     assert r.trim_residual_norm[1] < 1e-8
@@ -127,9 +127,10 @@ def test_component_partials_match_central_fd(values, rtol):
 
 def test_nominal_turn_uses_the_cavitator_to_its_limit(nominal):
     # the cavitator balances the tail fins' moment in the turn (docs/model.md section 13): it
-    # reaches its calibrated limit, well above its level-trim deflection
+    # reaches its limit (4.5 deg, SPEC 12), 1.7 times its level-trim deflection
     level = trim()
-    assert DEFAULT_LIMITS.cavitator_angle_max > 2.0 * level.cavitator_angle
+    assert DEFAULT_LIMITS.cavitator_angle_max == pytest.approx(np.deg2rad(4.5), rel=1e-15)
+    assert DEFAULT_LIMITS.cavitator_angle_max > 1.6 * level.cavitator_angle
     assert np.abs(nominal.controls['cavitator_angle']).max() == pytest.approx(
         DEFAULT_LIMITS.cavitator_angle_max, rel=1e-6
     )
