@@ -5,7 +5,8 @@ For each study it reads ``DIR/summary.json`` and the recorder ``DIR/cases.sql`` 
 ``scmdao run cases/NAME.toml --out DIR`` wrote, and prints one Markdown row: range, maneuver
 time, speed, thrust, mass, cavitator diameter, the constraints active at the optimum (an
 inequality within 1e-6 of its bound, relative to max(1, |bound|), in the recorder's own
-units and bounds) and the design variables at a bound.
+units and bounds; a trim's control at its limit counts as active) and the design variables at
+a bound.
 
 Run:  .venv/bin/python scripts/study_table.py [--out-root out] [NAME ...]
 """
@@ -49,7 +50,12 @@ def _active_constraints(folder, design):
     if best is None:
         return ['(no successful case recorded)']
     active = []
-    for name, value in best.get_constraints(scaled=False).items():
+    # the constraints, then the trims' controls (design variables of the trim groups, whose
+    # bounds are the control limits shared with the maneuver: docs/model.md 3.5)
+    trim_controls = {
+        k: v for k, v in best.get_design_vars(scaled=False).items() if '.' in k and k in meta
+    }
+    for name, value in {**best.get_constraints(scaled=False), **trim_controls}.items():
         m = meta.get(name, {})
         if m.get('equals') is not None:
             continue
