@@ -1,5 +1,5 @@
 """
-Calibration of the maneuver model's one fitted scalar (SPEC sections 10-12; docs/model.md, section 5).
+Calibration of the maneuver model's one fitted scalar (SPEC sections 10-12; docs/model.md 5).
 
 SPEC allows at most three maneuver scalars beside the fin wedge angle (which is calibrated on the
 nominal thrust, `scmdao.trim.calibration`). The model uses one:
