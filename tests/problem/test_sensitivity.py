@@ -74,20 +74,19 @@ def _a2(start_design=None, mass_upper=None, start=None):
     return case, prob
 
 
-#: The best design known for A2, C-relaxed and C-active (docs/studies.md): 1578.549 m, a KKT point
-#: of A2 (relative KKT residual 6e-12). SLSQP from the nominal stops short of it (1570.0 m), and
-#: from that stop, with fresh trims, SLSQP's path depends on rounding: with 2 BLAS threads it
-#: reached this design, with 1 (what scmdao now uses everywhere) it stops at 1570.08 m with a KKT
-#: residual of 1.1e-6. The check needs a KKT point, so it starts at the known one.
+#: The best design known for A2 and C-relaxed (docs/studies.md): 1574.806 m at 116.45 m/s, where
+#: the level trim holds the cavitator at its 4.5 deg limit; C-active's first stage (A2's problem
+#: from the nominal, 1000 iterations) ends there. SLSQP from the nominal with A2's own 200
+#: iterations stops short of it on the speed bound (1570.08 m).
 BEST_A2 = {
     'cavitator_diameter': 0.04,
     'fin_span': 0.15,
-    'fin_root_x': 2.437684960423642,
-    'radius': 0.09055672595140074,
+    'fin_root_x': 2.4411543410709178,
+    'radius': 0.09055672595140073,
     'length': 4.5,
-    'cone_length': 0.45000000000000295,
-    'aft_length': 0.04500000000000023,
-    'speed': 116.23556771706617,
+    'cone_length': 0.45,
+    'aft_length': 0.045,
+    'speed': 116.45371458862883,
 }
 
 
@@ -95,7 +94,7 @@ BEST_A2 = {
 def test_mass_bound_sensitivity_of_the_full_design_study_equals_re_optimization():
     design = BEST_A2
     case, prob = _a2(start_design=design)
-    assert prob.get_val('range')[0] == pytest.approx(1578.549, abs=1e-3)
+    assert prob.get_val('range')[0] == pytest.approx(1574.806, abs=1e-3)
     s = study_sensitivities(prob, case)
     assert s['kkt_residual'] < 1e-9
     assert 'mass' in s['active']
