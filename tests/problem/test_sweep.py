@@ -28,7 +28,8 @@ def test_reduced_sweep_is_monotone_and_reports_infeasible(tmp_path, monkeypatch)
                 'maneuver': {'max_time': 6.0, 'intervals': 8},
             },
             'sweep': {'max_time': [6.0, 5.5, 1.0]},
-            'driver': {'maxiter': 40, 'tol': 1e-10},
+            # both limits bind on this model (6.0 and 5.5 s): SLSQP needs about 100 iterations
+            'driver': {'maxiter': 150, 'tol': 1e-10},
         }
     )
     rows = run_sweep(case, tmp_path / 'sweep', quiet=True, n2_dir=None)
