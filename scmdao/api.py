@@ -2,7 +2,8 @@
 The public namespace of scmdao: ``import scmdao.api as sc``.
 
 Physics core (floats and CasADi symbols alike), the standalone trim, the OpenMDAO components,
-case files and the problem builder, and the studies.
+case files and the problem builder, the studies, and the XDSM of a problem (`xdsm_data`,
+`write_xdsm`).
 
 Every function here checks its arguments at its door, before any work, and refuses a wrong type
 or value with `InputError` (`InputTypeError` for a type; both are ``ValueError``) naming the
@@ -39,6 +40,8 @@ from scmdao.api_doors import (
     state_derivative,
     vehicle_from_design,
     write_map_plots,
+    write_xdsm,
+    xdsm_data,
 )
 from scmdao.cavity.cavity_comp import Cavity
 from scmdao.config import (
@@ -158,4 +161,6 @@ __all__ = [
     'state_derivative',
     'trim',
     'vehicle_from_design',
+    'write_xdsm',
+    'xdsm_data',
 ]

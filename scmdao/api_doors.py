@@ -298,6 +298,24 @@ build_problem = _lazy(
 )
 
 
+def _problem(key, value):
+    from scmdao.problem.xdsm import check_problem
+
+    return check_problem(key, value)
+
+
+def _safe_name(key, value):
+    from scmdao.core.paths import check_name
+
+    return check_name(key, value)
+
+
+xdsm_data = _lazy('scmdao.problem.xdsm', 'xdsm_data', prob=_problem)
+write_xdsm = _lazy(
+    'scmdao.problem.xdsm', 'write_xdsm', prob=_problem, out_dir=_path, name=_safe_name
+)
+
+
 def _design_values(key, value):
     """A design as the mapping `performance` reads: validated, never None."""
     if isinstance(value, _design.Design):

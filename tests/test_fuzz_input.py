@@ -15,6 +15,7 @@ import os
 
 import casadi as ca
 import numpy as np
+import openmdao.api as om
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -213,6 +214,21 @@ KIND = kind(['study'], ['map', None, 1, 'x'])
 TEXT = kind([None, 'title'], [1.0, ['x'], b'x'])
 GRID_VECTOR = kind([np.array([0.05, 0.06])], [[0.05], 'x', None, [NAN, 1.0], ['a', 'b']])
 
+
+def _small_problem():
+    """A set-up two-component problem: what the XDSM functions take (any set-up problem)."""
+    prob = om.Problem(name='fuzz_xdsm')
+    prob.model.add_subsystem('d1', om.ExecComp('y = 2 * x'), promotes=['*'])
+    prob.model.add_subsystem('d2', om.ExecComp('z = y + 1'), promotes=['*'])
+    prob.model.add_design_var('x', lower=0.0, upper=1.0)
+    prob.model.add_objective('z')
+    prob.setup()
+    return prob
+
+
+PROBLEM = kind([_small_problem()], [None, 'x', CASE, om.Problem(name='fuzz_not_set_up'), 1.0])
+SAFE_NAME = kind(['fuzz_xdsm'], [None, 1.0, '..', 'a/b', '', '-x', ['x']])
+
 #: name -> (function, {argument: kind}, cheap): an expensive function is always called with at
 #: least one invalid argument, so that it is refused before any work.
 FUNCTIONS = {
@@ -356,6 +372,8 @@ FUNCTIONS = {
         {'case': CASE_ARG, 'model_options': OPTS, 'limits': CONTROL_LIMITS, 'driver': BOOL},
         False,
     ),
+    'xdsm_data': (sc.xdsm_data, {'prob': PROBLEM}, True),
+    'write_xdsm': (sc.write_xdsm, {'prob': PROBLEM, 'out_dir': PATH, 'name': SAFE_NAME}, False),
     'load_case': (sc.load_case, {'path': PATH}, False),
     'case_from_dict': (sc.case_from_dict, {'data': kind([BASE], [None, 'x', 1.0, [BASE]])}, True),
     'run_study': (
