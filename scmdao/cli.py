@@ -296,6 +296,7 @@ def _n2(args):
     from scmdao.problem.builder import build_problem
     from scmdao.problem.case import load_case
     from scmdao.problem.study import write_n2
+    from scmdao.problem.xdsm import write_xdsm
 
     cases = [load_case(path) for path in args.cases]  # every case checked before any is built
     writable_dir('--out', args.out)
@@ -306,9 +307,26 @@ def _n2(args):
             xs, ys = map_grid(case, 'cavitator_diameter', 'speed', 2, 2)
             prob = build_map_problem(case, 'cavitator_diameter', xs, 'speed', ys)
             prob.final_setup()
+            # no XDSM: a map point's driver sets a grid, with no design variable, objective
+            # or constraint to draw; the case's own XDSM is that of its study
             print(f'wrote {write_n2(prob, args.out, f"{case.name}_map")}')
         else:
-            print(f'wrote {write_n2(build_problem(case), args.out, case.name)}')
+            prob = build_problem(case)
+            print(f'wrote {write_n2(prob, args.out, case.name)}')
+            print(f'wrote {write_xdsm(prob, args.out, case.name)}')
+    return 0
+
+
+def _xdsm(args):
+    from scmdao.core.errors import writable_dir
+    from scmdao.problem.builder import build_problem
+    from scmdao.problem.case import load_case
+    from scmdao.problem.xdsm import write_xdsm
+
+    cases = [load_case(path) for path in args.cases]  # every case checked before any is built
+    writable_dir('--out', args.out)
+    for case in cases:
+        print(f'wrote {write_xdsm(build_problem(case), args.out, case.name)}')
     return 0
 
 
@@ -608,7 +626,9 @@ def main(argv=None):
     )
     p.set_defaults(func=_front)
     p = sub.add_parser(
-        'n2', parents=[common], help='write the N2 diagrams of cases (default n2_diagrams/)'
+        'n2',
+        parents=[common],
+        help='write the N2 diagrams and XDSMs of cases (default n2_diagrams/)',
     )
     p.add_argument('cases', nargs='+', help='case files (TOML)')
     p.add_argument('--out', default='n2_diagrams', help='output directory')
@@ -616,6 +636,14 @@ def main(argv=None):
         '--map', action='store_true', help='the model of a map point instead (<case>_map.html)'
     )
     p.set_defaults(func=_n2)
+    p = sub.add_parser(
+        'xdsm',
+        parents=[common],
+        help="write the XDSM of cases' problems (<case>_xdsm.html, default n2_diagrams/)",
+    )
+    p.add_argument('cases', nargs='+', help='case files (TOML)')
+    p.add_argument('--out', default='n2_diagrams', help='output directory')
+    p.set_defaults(func=_xdsm)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
