@@ -43,8 +43,9 @@ USER = '_U_'
 START, OPTIMUM = '\u207d\u2070\u207e', '*'
 #: A bound at least this large in magnitude is no bound (OpenMDAO's INF_BOUND is 1e30).
 NO_BOUND = 1e20
-#: The viewer's settings: names as they are (no sub/superscripts from underscores), the first
-#: four names of an edge shown and the rest in its tooltip.
+#: The viewer's settings: names as they are (no sub/superscripts from underscores); a long edge
+#: is cut short ("...", its first names: XDSMjs stops at five or at 100 px) and its tooltip
+#: lists every name.
 VIEWER_CONFIG = {
     'labelizer': {'ellipsis': 4, 'subSupScript': False, 'showLinkNbOnly': False},
     'layout': {'origin': {'x': 50, 'y': 20}, 'cellsize': {'w': 225, 'h': 60}, 'padding': 10},
@@ -236,7 +237,7 @@ def xdsm_data(prob):
     meta = model.get_io_metadata(
         iotypes=('input', 'output'), metadata_keys=('units',), return_rel_names=False
     )
-    outputs = {a for a in model.get_io_metadata(iotypes=('output',), return_rel_names=False)}
+    outputs = set(model.get_io_metadata(iotypes=('output',), return_rel_names=False))
     units = {a: m.get('units') for a, m in meta.items()}
     dvs = model.get_design_vars(get_sizes=True)
     objectives = model.get_objectives(get_sizes=True)
@@ -244,9 +245,8 @@ def xdsm_data(prob):
     dv_of = {m['source']: n for n, m in dvs.items()}
 
     edges = _Edges()
-    if dvs:
-        for n in dvs:
-            edges.add(USER, DRIVER, f'{n}{START}')
+    for n in dvs:
+        edges.add(USER, DRIVER, f'{n}{START}')
     for target, tmeta in meta.items():
         if target in outputs or _top(target) not in names:
             continue
