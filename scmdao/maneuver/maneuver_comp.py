@@ -172,7 +172,13 @@ class Maneuver(om.ExplicitComponent):
             outputs.set_val(np.nan)
             return
         vals = self._values(inputs)
-        bad = coupling_mismatch(self, vals, self.options['environment'], inputs)
+        try:
+            bad = coupling_mismatch(self, vals, self.options['environment'], inputs)
+        except ValueError as err:
+            # a design the geometry cannot realize (a fin root ahead of the cone, say): a sample
+            # or an optimizer's step may reach it, and it is a failed analysis, not bad input
+            outputs.set_val(np.nan)
+            raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         if bad:
             outputs.set_val(np.nan)
             raise om.AnalysisError(

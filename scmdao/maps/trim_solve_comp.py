@@ -110,7 +110,10 @@ class TrimSolve(om.ExplicitComponent):
         outputs.set_val(np.nan)
         design = {n: float(inputs[n][0]) for n in DESIGN_INPUTS}
         n = self.options['load_factor']
-        bad = coupling_mismatch(self, design, self.options['environment'], inputs)
+        try:
+            bad = coupling_mismatch(self, design, self.options['environment'], inputs)
+        except ValueError as err:  # a design the geometry cannot realize: a failed analysis
+            raise om.AnalysisError(f'{self.msginfo}: {err}') from None
         if bad:
             raise om.AnalysisError(
                 f'{self.msginfo}: connected (value, internal value) {bad} differ from the '

@@ -253,3 +253,16 @@ def test_partials_at_inputs_not_computed_solve_there_and_leave_the_outputs():
         assert partials['maneuver_time', n] == pytest.approx(direct.sensitivity[n], rel=1e-6), n
     assert comp.result.time == pytest.approx(direct.time, rel=1e-8)
     assert float(prob.get_val('maneuver_time')[0]) == t_nominal  # the outputs stay as they were
+
+
+@pytest.mark.parametrize('couplings', [False, True])
+def test_component_fails_the_analysis_of_a_design_the_geometry_cannot_realize(couplings):
+    # a fin root ahead of the cone (fin_root_x < cone_length): a sampled or stepped design may
+    # reach it inside a study; it is a failed analysis (recorded), never bad input that stops it
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem('m', Maneuver(couplings=couplings), promotes=['*'])
+    prob.setup()
+    prob.set_val('fin_root_x', 1.0)
+    with pytest.raises(om.AnalysisError, match="'fin_root_x' = 1.0 m is outside"):
+        prob.run_model()
+    assert np.isnan(prob.get_val('maneuver_time')[0])

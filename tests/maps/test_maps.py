@@ -196,3 +196,14 @@ def test_an_incomplete_map_is_refused(small_map, tmp_path):
         db.execute("DELETE FROM driver_iterations WHERE iteration_coordinate LIKE '%|3'")
     with pytest.raises(ValueError, match=r'3 points recorded .* 2 x 2 grid: .* missing: \[3\]'):
         read_map(tmp_path / 'cases.sql')
+
+
+@pytest.mark.parametrize('couplings', [False, True])
+def test_trim_solve_fails_the_analysis_of_a_design_the_geometry_cannot_realize(couplings):
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem('trim', TrimSolve(couplings=couplings), promotes=['*'])
+    prob.setup()
+    prob.set_val('fin_root_x', 1.0)  # ahead of the cone: not realizable
+    with pytest.raises(om.AnalysisError, match="'fin_root_x' = 1.0 m is outside"):
+        prob.run_model()
+    assert np.all(np.isnan(prob.get_val('thrust')))
