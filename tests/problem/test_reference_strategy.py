@@ -3,9 +3,9 @@ The reference's strategy (SPEC section 9) on study C-active. Its first stage lea
 operational constraints and does not solve the maneuver (the stage hook switches it off), and
 its check re-solves the trims of the candidate before judging it. From the A2 optimum (feasible
 for C-active on this model) it keeps the better design it converges to; from the nominal its
-first stage reaches the better A2 design (1574.8 m), which cannot trim at n = 2, and the search
-and restricted stage end on a worse local optimum (1544.9 m, docs/studies.md): where it starts
-decides where it ends.
+first stage reaches the better A2 design (1574.8 m), whose n = 2 trim the check's standalone
+trim solve does not find, and the search and restricted stage end on a worse local optimum
+(1544.9 m, docs/studies.md): where it starts decides where it ends.
 """
 
 import json
@@ -66,8 +66,8 @@ def test_c_active_from_the_a2_optimum_does_not_fall_back(tmp_path):
 
 @pytest.mark.slow
 def test_c_active_from_the_nominal_ends_on_a_worse_local_optimum_than_from_a2(tmp_path):
-    # docs/studies.md: 1544.9 m from the nominal (the restricted ball around the A2 optimum
-    # that cannot trim at n = 2), 1570.08 m from the A2 optimum; both feasible
+    # docs/studies.md: 1544.9 m from the nominal (the restricted ball around the A2 optimum,
+    # whose n = 2 trim the check's trim() misses), 1570.08 m from the A2 optimum; both feasible
     a = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_nominal'))
     b = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_a2', A2_OPTIMUM))
     assert a['performance']['range_m'] == pytest.approx(1544.93, abs=0.01)
