@@ -79,6 +79,7 @@ class GlobalSearchDriver(StagedDriver):
 
     STAGES = ('sample', 'screen', 'local', 'final')
     SPREAD_STAGES = ('sample', 'screen')
+    SAMPLE_BUDGETS = {'sample': ('n_samples', True), 'screen': ('n_screen', False)}
     NAME = 'GlobalSearch'
     SEARCH_VARIABLES_DESC = (
         'design variables sampled (default: all); the others keep their values or are set by '

@@ -62,7 +62,11 @@ ASSUMED = (
     (Driver, '_get_recorder_metadata', 'success and msg of a recorded case'),
     (Driver, '_set_design_var', 'set a design variable (public set_design_var deprecated)'),
     (Driver, '_recording_iter', 'the recording stack, whose prefix starts the case names'),
-    (om.ScipyOptimizeDriver, '_gradfunc', 'reads _check_jac before the first gradient check'),
+    (
+        om.ScipyOptimizeDriver,
+        '_gradfunc',
+        'reads _check_jac before the first gradient check; counts the optimizer iterations',
+    ),
     (System, '_clear_iprint', 'clear the solvers print stack after a failed evaluation'),
     (om.AnalysisDriver, '_run_sample', 'evaluate and record one sample'),
     ('driver', '_problem', 'weak reference to the containing problem'),
@@ -376,15 +380,55 @@ class FailureRecording(DriverAdapter):
 
     OpenMDAO's recorders take ``success`` and ``msg`` from the driver's recorder metadata, which
     ScipyOptimizeDriver leaves at ``success=1``; this mixin sets them from the evaluation, and
-    calls `on_evaluation` after every evaluation.
+    calls `on_evaluation` after every evaluation. It also counts the gradients of each optimizer
+    run (`optimizer_iterations`), for a progress display.
 
     Attributes
     ----------
     evaluation_status : dict
         ``success`` (1 or 0) and ``msg`` (the traceback of a failure) of the last evaluation.
+    optimizer_iterations : int
+        The gradients computed in the current (or last) run of the ScipyOptimizeDriver
+        optimizer: SLSQP computes one per major iteration, the count its ``maxiter`` bounds.
     """
 
     evaluation_status = {'success': 1, 'msg': ''}
+    optimizer_iterations = 0
+
+    def run(self):
+        """
+        Run the optimizer (ScipyOptimizeDriver's run), counting its iterations from 0.
+
+        Returns
+        -------
+        bool
+            Failure flag.
+        """
+        self.optimizer_iterations = 0
+        return super().run()
+
+    def _gradfunc(self, x_new):
+        self.optimizer_iterations += 1
+        return super()._gradfunc(x_new)
+
+    def progress(self):
+        """
+        What a progress display shows of the run now: its stage and that stage's budget.
+
+        Returns
+        -------
+        stage : str
+            The optimizer's name (a run of one stage).
+        budget : tuple
+            ``(done, total, unit, exact)``: the optimizer's iterations against ``maxiter``
+            (``exact`` False: it may converge before).
+        """
+        return self.options['optimizer'], (
+            self.optimizer_iterations,
+            self.options['maxiter'],
+            'iteration',
+            False,
+        )
 
     def _run_solve_nonlinear(self):
         try:

@@ -59,6 +59,7 @@ class RandomRestartDriver(StagedDriver):
 
     STAGES = ('unconstrained', 'check', 'search', 'restricted', 'final')
     SPREAD_STAGES = ('search',)
+    SAMPLE_BUDGETS = {'search': ('max_samples', False)}
     NAME = 'RandomRestart'
     SEARCH_VARIABLES_DESC = (
         'design variables sampled in the search and restricted to the ball in the last stage '

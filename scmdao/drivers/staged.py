@@ -51,6 +51,10 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
     #: own); in the other stages only the first copy records.
     SPREAD_STAGES = ()
 
+    #: The sampling stages' budgets: stage -> (option, exact), ``exact`` True if the stage
+    #: evaluates all of them (for a progress display, `progress`).
+    SAMPLE_BUDGETS = {}
+
     #: The driver's name in its case names (``<NAME>_<optimizer>``) and the ``desc`` of its
     #: ``search_variables`` option.
     NAME = 'Staged'
@@ -66,6 +70,7 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
         self._record_here = True
         self._recorders = []
         self._violation_table = None
+        self._optimizing = False
 
     def declare_options(self):
         """Declare the hooks, the model copies and the feasibility tolerance."""
@@ -123,6 +128,34 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
             ``<NAME>_<optimizer>``.
         """
         return f'{self.NAME}_{self.options["optimizer"]}'
+
+    def progress(self):
+        """
+        What a progress display shows of the run now: the stage and its budget.
+
+        Returns
+        -------
+        stage : str or None
+            The running stage, one of `STAGES` (the parts of a local run count as its stage);
+            None between runs.
+        budget : tuple or None
+            ``(done, total, unit, exact)``: an optimizer stage's iterations against ``maxiter``,
+            a sampling stage's samples against its option (`SAMPLE_BUDGETS`; under MPI
+            estimated from this model copy's share), ``exact`` True if the stage spends all of
+            it; None for a stage without a budget.
+        """
+        stage = self._stage
+        if stage is None:
+            return None, None
+        shown = next((s for s in self.STAGES if stage == s or stage.startswith(f'{s}_')), stage)
+        if self._optimizing:
+            return shown, (self.optimizer_iterations, self.options['maxiter'], 'iteration', False)
+        if shown in self.SAMPLE_BUDGETS:
+            option, exact = self.SAMPLE_BUDGETS[shown]
+            total = self.options[option]
+            done = self.stage_summary.get(stage, {}).get('evaluations', 0) * self._n_copies
+            return shown, (min(done, total), total, 'samples', exact)
+        return shown, None
 
     # --------------------------------------------------------------------------------------
     # MPI: model copies (colors), as OpenMDAO's DOE and Analysis drivers make them
@@ -385,12 +418,15 @@ class StagedDriver(FailureRecording, om.ScipyOptimizeDriver):
             self.restricted(constraints=None if every else cons, bounds=bounds),
             self.jacobian_check(enabled=every),
         ):
+            self._optimizing = True
             try:
                 with _without_failure_banner():
                     failed = super().run()
                 error = None
             except om.AnalysisError as err:
                 failed, error = True, str(err)
+            finally:
+                self._optimizing = False
         row = self.stage_summary.setdefault(stage, {'evaluations': 0, 'failures': 0})
         message = None if error is not None else optimizer_message(self)
         row.update({'success': not failed, 'error': error, 'message': message})
