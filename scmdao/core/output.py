@@ -122,6 +122,50 @@ def try_write_text(path, text):
     return True
 
 
+class LineLog:
+    """
+    A log a run writes line by line (``run.log``): each line reaches the file as it is written.
+
+    Every line is flushed to the operating system when written, so that a run stopped by a
+    signal, an error or SIGKILL leaves every line it wrote (the file is whole up to its last
+    line); `close` also syncs it to the disk. A full disk raises ``OSError`` from `write`
+    (`is_disk_full`), as it does from the recorder.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (created; its directory must exist).
+    append : bool
+        Append to an existing file (a resumed run) instead of starting it anew.
+    """
+
+    def __init__(self, path, append=False):
+        self.path = Path(path)
+        self._file = open(self.path, 'a' if append else 'w', encoding='utf-8')  # noqa: SIM115
+
+    def write(self, line):
+        """
+        Write one line (without its newline) and flush it.
+
+        Parameters
+        ----------
+        line : str
+            The line.
+        """
+        self._file.write(line + '\n')
+        self._file.flush()
+
+    def close(self):
+        """Sync the file to the disk and close it (a second call does nothing)."""
+        if self._file.closed:
+            return
+        try:
+            self._file.flush()
+            os.fsync(self._file.fileno())
+        finally:
+            self._file.close()
+
+
 #: The file beside a finished result that says which of its plots were not written, and why.
 PLOTS_NOTE = 'plots.json'
 
