@@ -148,6 +148,13 @@ def _limits(key, value):
     return instance(key, value, ControlLimits)
 
 
+def _progress(key, value):
+    """A progress display (`scmdao.core.progress.Display`), or None."""
+    from scmdao.core.progress import Display
+
+    return instance(key, value, Display, optional=True)
+
+
 def _reports(key, value):
     if isinstance(value, (bool, type(None))):
         return bool(value)
@@ -345,6 +352,7 @@ run_study = _lazy(
     kind=_kind,
     reports=_reports,
     allow_large=boolean,
+    progress=_progress,
 )
 run_map = _lazy(
     'scmdao.maps.run',
@@ -361,4 +369,5 @@ run_map = _lazy(
     resume=boolean,
     reports=_reports,
     allow_large=boolean,
+    progress=_progress,
 )

@@ -2,12 +2,12 @@
 Running a study: the driver, the recorder, and the summary and report a user compares.
 
 `run_study` writes into the output directory ``cases.sql`` (the driver's SqliteRecorder),
-``summary.json``, ``report.md``, ``history.png`` and ``configuration.png`` (both from the recorder
-file alone), and an N2 diagram to ``n2_diagrams/<case>.html``.
+``run.log`` (one line per driver iteration, written as the run goes), ``summary.json``,
+``report.md``, ``history.png`` and ``configuration.png`` (both from the recorder file alone), and an
+N2 diagram to ``n2_diagrams/<case>.html``.
 """
 
 import json
-import os
 import signal
 import time
 
@@ -29,6 +29,7 @@ from scmdao.core.output import (
 )
 from scmdao.core.parallel import world_comm
 from scmdao.core.paths import check_outputs, inside
+from scmdao.core.progress import start_task
 from scmdao.core.recording import (
     add_recorders,
     check_recorder,
@@ -49,7 +50,14 @@ from scmdao.problem.sensitivity import study_sensitivities
 from scmdao.trim.solve import TrimError, trim
 
 #: The files a study writes into its output folder (each checked to resolve inside it).
-STUDY_OUTPUTS = ('cases.sql', 'summary.json', 'report.md', 'history.png', 'configuration.png')
+STUDY_OUTPUTS = (
+    'cases.sql',
+    'run.log',
+    'summary.json',
+    'report.md',
+    'history.png',
+    'configuration.png',
+)
 #: Constraint tolerance (in each constraint's own units) for a study to count as a success.
 FEASIBILITY_TOL = 1e-6
 #: The plots of a study (made from its recorder alone).
@@ -505,6 +513,7 @@ def run_study(
     kind='study',
     reports=False,
     allow_large=False,
+    progress=None,
 ):
     """
     Run a case's driver with a recorder and write its summary, report and N2 diagram.
@@ -521,7 +530,7 @@ def run_study(
     out_dir : str or Path
         Output directory (created).
     quiet : bool
-        No progress lines.
+        No progress lines (``out_dir/run.log`` has them all the same).
     n2_dir : str, Path or None
         Directory of the N2 diagram ``<case>.html``; None for no diagram.
     opts : ModelOptions
@@ -537,6 +546,11 @@ def run_study(
         (``out_dir/<case>_out/reports``).
     allow_large : bool
         Allow sizes of the case above their soft limits (`scmdao.core.work`; ``--yes``).
+    progress : scmdao.core.progress.Display or None
+        Where the progress goes: a status line per stage of the driver and a summary line as
+        each ends (every iteration's line too if it is verbose). None: one line per driver
+        iteration on stdout, unless ``quiet``. Every iteration's line is written to
+        ``out_dir/run.log`` in any case.
 
     Returns
     -------
@@ -569,10 +583,10 @@ def run_study(
     if n2_dir is not None:
         check_outputs(writable_dir('--n2-dir', n2_dir), [f'{case.name}.html'], '--n2-dir')
     with locked(out, comm), interruptible():
-        return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports)
+        return _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports, progress)
 
 
-def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=False):
+def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=False, progress=None):
     parallel = comm is not None
     rank = comm.rank if parallel else 0
     start = _resume_start(out, case, kind) if resume else None
@@ -588,11 +602,18 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
         out, comm, clear=True, stale=('summary.json', 'report.md', *PLOTS, PLOTS_NOTE)
     )
     add_recorders(prob.driver, om.SqliteRecorder(str(inside(out, 'cases.sql'))))
-    devnull = None
-    if not quiet:
-        # on every rank (recorders must match), printing on rank 0 only
-        devnull = None if rank == 0 else open(os.devnull, 'w')  # noqa: SIM115
-        add_recorders(prob.driver, ProgressRecorder(stream=devnull, label=f'[{case.name}] '))
+    # on every rank (recorders must match): every iteration's line into run.log (a resumed run
+    # goes on with it), shown on rank 0 only, as today's line per iteration or by the display
+    shown = rank == 0 and not quiet
+    progress_recorder = ProgressRecorder(
+        echo=shown and progress is None,
+        label=f'[{case.name}] ',
+        log=inside(out, 'run.log'),
+        append=resumed is not None,
+        display=progress if shown else None,
+        feasibility_tol=FEASIBILITY_TOL,
+    )
+    add_recorders(prob.driver, progress_recorder)
     t0 = time.perf_counter()
     error = interrupted = full = None
     try:
@@ -602,11 +623,13 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
             write_n2(prob, n2_dir, case.name)  # on every rank: om.n2 gathers, its root writes
         t0 = time.perf_counter()
         prob.run_driver()
+        progress_recorder.finish_stage(prob.driver)
     except om.AnalysisError as err:
         # ScipyOptimizeDriver (SLSQP) cannot back off from a failed analysis: the run ends here.
         # Every case evaluated so far is in cases.sql; the summary says why the run stopped.
         error = str(err)
         prob.driver.result.success = False
+        progress_recorder.finish_stage(result='stopped on a failed analysis')
     except RunInterrupted as err:
         interrupted = err
     except Exception as err:
@@ -614,9 +637,7 @@ def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=Fals
             raise
         full = err  # every case recorded before is committed: sqlite rolls back the one that failed
     finally:
-        prob.cleanup()  # closes the recorder: every case recorded so far stays readable
-        if devnull is not None:
-            devnull.close()
+        prob.cleanup()  # closes the recorders: every case recorded so far stays readable
     wall = time.perf_counter() - t0
     if full is not None:
         raise _disk_full(case, out, full, wall, resumed, rank)
@@ -723,6 +744,7 @@ def run_sweep(
     opts=DEFAULT_OPTIONS,
     reports=False,
     allow_large=False,
+    progress=None,
 ):
     """
     Run a case once per maximum maneuver time of its ``[sweep]``, tightest last.
@@ -749,6 +771,9 @@ def run_sweep(
         Write OpenMDAO's reports of each point under its directory.
     allow_large : bool
         Allow sizes of the case (its sweep, grid and samples) above their soft limits.
+    progress : scmdao.core.progress.Display or None
+        The progress display: a status line of the sweep (points done, infeasible ones, time
+        left) above that of the running point's stage (`run_study`).
 
     Returns
     -------
@@ -765,13 +790,21 @@ def run_sweep(
         writable_dir('--n2-dir', n2_dir)
     comm = world_comm()
     with locked(out, comm), interruptible():
-        return _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports)
+        return _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports, progress)
 
 
-def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
+def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False, progress=None):
     import copy
 
     rank = comm.rank if comm is not None else 0
+    task = start_task(
+        progress if rank == 0 and not quiet else None,
+        f'[{case.name}] sweep',
+        'points',
+        len(case.sweep),
+        exact=True,
+        failed_label='infeasible',
+    )
     if n2_dir is not None:
         # collective under MPI (setup, and om.n2's gathering): every rank calls, rank 0 writes
         write_n2(build_problem(case, model_options=opts, driver=False), n2_dir, case.name)
@@ -786,9 +819,18 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
         sub = inside(out, f'tmax_{tmax:g}')
         try:
             s = run_study(
-                point, sub, quiet, None, opts, kind='sweep', reports=reports, allow_large=True
+                point,
+                sub,
+                quiet,
+                None,
+                opts,
+                kind='sweep',
+                reports=reports,
+                allow_large=True,
+                progress=progress,
             )
         except RunInterrupted as err:
+            task.finish('stopped')
             if rank == 0:
                 done = {
                     'case': case.name,
@@ -805,6 +847,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
             # under MPI rank 0 has the summary; every rank starts the next point from it
             s = comm.bcast(s, root=0)
         ok = bool(s['success'])
+        task.update(done=k + 1, failed=task.failed + (not ok))
         rows.append(
             {
                 'max_time_s': tmax,
@@ -842,6 +885,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False):
                     'design': b['design'],
                 }
             )
+    task.finish()
     order = {t: i for i, t in enumerate(case.sweep)}
     rows.sort(key=lambda q: order[q['max_time_s']])
     if rank != 0:
