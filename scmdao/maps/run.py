@@ -33,6 +33,7 @@ from scmdao.core.output import (
 )
 from scmdao.core.parallel import world_comm
 from scmdao.core.paths import check_outputs, default_out, inside
+from scmdao.core.progress import start_task
 from scmdao.core.recording import check_recorder, new_recording_dir, stamp_recorders
 from scmdao.core.work import check, estimate
 from scmdao.maps.model import MapError, build_map_problem, map_grid, map_max_times
@@ -154,6 +155,7 @@ def run_map(
     resume=False,
     reports=False,
     allow_large=False,
+    progress=None,
 ):
     """
     Evaluate, record, read back and plot a design-space map of a case.
@@ -185,6 +187,10 @@ def run_map(
     allow_large : bool
         Allow a grid (or the case's maneuver intervals) above its soft limit
         (`scmdao.core.work`; ``--yes``): the estimate is printed before the map starts.
+    progress : scmdao.core.progress.Display or None
+        Where the progress goes: one status line of the map (points done, failed ones, elapsed
+        time, time left) and a summary line at its end. None: a line every 5 s on stdout,
+        unless ``quiet``.
 
     Returns
     -------
@@ -238,6 +244,7 @@ def run_map(
             comm,
             resume,
             reports,
+            progress,
         )
 
 
@@ -325,7 +332,19 @@ def _resume_command(case, out, xs, ys, x_name, y_name, max_times):
 
 
 def _map_locked(
-    case, xs, ys, x_name, y_name, max_times, out, quiet, procs_per_model, comm, resume, reports
+    case,
+    xs,
+    ys,
+    x_name,
+    y_name,
+    max_times,
+    out,
+    quiet,
+    procs_per_model,
+    comm,
+    resume,
+    reports,
+    progress=None,
 ):
     rank = comm.rank if comm is not None else 0
     parallel = comm is not None
@@ -360,6 +379,21 @@ def _map_locked(
         if rank != 0:
             return None
         return _complete(case, out, cases_sql, wall, comm, resumed)
+    n_todo = len(todo) if todo is not None else xs.size * ys.size
+    task = start_task(
+        progress if rank == 0 and not quiet else None,
+        f'[{case.name}] map',
+        'points',
+        n_todo,
+        exact=True,
+    )
+    if progress is None and not quiet:
+        show = progress_printer()
+    else:
+
+        def show(done, failed, total, elapsed):
+            task.update(done=done, failed=failed)
+
     prob = build_map_problem(
         case,
         x_name,
@@ -370,7 +404,7 @@ def _map_locked(
         recorder=om.SqliteRecorder(str(cases_sql), record_viewer_data=False),
         run_parallel=parallel,
         procs_per_model=procs_per_model,
-        progress=None if quiet else progress_printer(),
+        progress=None if quiet else show,
         sample_numbers=todo,
         reports=out if reports else False,
     )
@@ -382,11 +416,14 @@ def _map_locked(
             if resumed is not None
             else ''
         )
-        print(
+        head = (
             f'{case.name}: map of {x_name} x {y_name}, {xs.size} x {ys.size} points, {where}{more}'
-            f'; {estimate("map_points", len(todo or ()) or xs.size * ys.size, ranks)}',
-            flush=True,
+            f'; {estimate("map_points", len(todo or ()) or xs.size * ys.size, ranks)}'
         )
+        if progress is None:
+            print(head, flush=True)
+        else:
+            progress.print(head)
     t0 = time.perf_counter()
     interrupted = full = None
     try:
@@ -394,6 +431,7 @@ def _map_locked(
         prob.final_setup()
         stamp_recorders(out, comm, 'map', case)
         prob.run_driver()
+        task.finish()
     except RunInterrupted as err:
         interrupted = err
     except Exception as err:
@@ -402,6 +440,7 @@ def _map_locked(
         full = err  # every point recorded before is committed
     finally:
         prob.cleanup()  # closes the recorder: every point recorded so far stays readable
+        task.finish('stopped')  # (nothing after the finish above)
     wall = time.perf_counter() - t0
     if full is not None and rank == 0:
         n = _n_recorded(cases_sql, parts=False)

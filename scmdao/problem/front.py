@@ -24,6 +24,7 @@ import json
 from scmdao.core.errors import InputError, writable_dir
 from scmdao.core.output import save_figure, write_text_atomic
 from scmdao.core.paths import check_outputs, inside
+from scmdao.core.progress import start_task
 from scmdao.core.work import check, check_case_work
 from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
 from scmdao.problem.case import COMMON_DRIVER_KEYS
@@ -94,7 +95,16 @@ def _row(tmax, direction, s, out):
     }
 
 
-def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True, allow_large=False):
+def run_front(
+    case,
+    out_dir,
+    tmax_values,
+    quiet=False,
+    run=None,
+    fallback=True,
+    allow_large=False,
+    progress=None,
+):
     """
     Run the T_max front of a case.
 
@@ -116,6 +126,9 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True, 
     allow_large : bool
         Allow more T_max values (or sizes of the case) than their soft limits
         (`scmdao.core.work`; ``--yes``).
+    progress : scmdao.core.progress.Display or None
+        The progress display: a status line of the front (runs done, infeasible ones, time
+        left) above that of the running study's stage (`run_study`, for the default ``run``).
 
     Returns
     -------
@@ -136,8 +149,19 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True, 
         from scmdao.problem.study import run_study
 
         def run(point, sub, quiet):
-            return run_study(point, sub, quiet, None, kind='sweep', allow_large=True)
+            return run_study(
+                point, sub, quiet, None, kind='sweep', allow_large=True, progress=progress
+            )
 
+    # the fallback runs, if any, are added to the total when they are known
+    task = start_task(
+        None if quiet else progress,
+        f'[{case.name}] front',
+        'runs',
+        len(DIRECTIONS) * len(values),
+        exact=True,
+        failed_label='infeasible',
+    )
     runs = []
     for direction in DIRECTIONS:
         order = values[::-1] if direction == 'tightening' else values
@@ -147,10 +171,12 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True, 
             s = run(_point(case, tmax, start, direction), sub, quiet)
             row = _row(tmax, direction, s, sub)
             runs.append(row)
+            task.update(done=len(runs), failed=task.failed + (not row['success']))
             if row['success']:
                 start.update(row['design'])
     rows = _best(values, runs)
     if fallback:
+        task.total = len(runs) + sum(not r['success'] for r in rows)
         for r in rows:
             if r['success']:
                 continue
@@ -166,7 +192,9 @@ def run_front(case, out_dir, tmax_values, quiet=False, run=None, fallback=True, 
             sub = inside(out, 'global', f'tmax_{r["max_time_s"]:g}')
             s = run(_point(case, r['max_time_s'], case.design, 'global', driver), sub, quiet)
             runs.append(_row(r['max_time_s'], 'global', s, sub))
+            task.update(done=len(runs), failed=task.failed + (not runs[-1]['success']))
         rows = _best(values, runs)
+    task.finish()
     write_text_atomic(
         inside(out, 'front.json'), json.dumps({'front': rows, 'runs': runs}, indent=2)
     )
