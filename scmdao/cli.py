@@ -98,6 +98,17 @@ def _trim(args):
     return 0 if r.success else 2
 
 
+def _display(args):
+    """The progress display of a command (None with ``--quiet``): live in a terminal."""
+    from contextlib import nullcontext
+
+    if args.quiet:
+        return nullcontext()
+    from scmdao.core.progress import Display
+
+    return Display(verbose=getattr(args, 'verbose', False))
+
+
 def _run(args):
     from scmdao.core.errors import writable_dir
     from scmdao.problem.case import load_case
@@ -118,9 +129,16 @@ def _run(args):
                 f'study (resume one point with scmdao run on a case of that T_max)'
             )
 
-        rows = run_sweep(
-            case, out, args.quiet, args.n2_dir, reports=args.reports, allow_large=args.yes
-        )
+        with _display(args) as display:
+            rows = run_sweep(
+                case,
+                out,
+                args.quiet,
+                args.n2_dir,
+                reports=args.reports,
+                allow_large=args.yes,
+                progress=display,
+            )
         from scmdao.core.parallel import world_comm
 
         world = world_comm()
@@ -129,15 +147,17 @@ def _run(args):
         print((Path(out) / 'sweep.md').read_text())
         print(f'wrote {out}/sweep.json, {out}/sweep.md and one directory per T_max')
         return 0 if any(r['success'] for r in rows) else 1
-    s = run_study(
-        case,
-        out,
-        quiet=args.quiet,
-        n2_dir=args.n2_dir,
-        resume=args.resume,
-        reports=args.reports,
-        allow_large=args.yes,
-    )
+    with _display(args) as display:
+        s = run_study(
+            case,
+            out,
+            quiet=args.quiet,
+            n2_dir=args.n2_dir,
+            resume=args.resume,
+            reports=args.reports,
+            allow_large=args.yes,
+            progress=display,
+        )
     if s is None:  # an MPI rank other than 0: rank 0 reports
         return 0
     report = Path(out) / 'report.md'
@@ -163,20 +183,22 @@ def _map(args):
     case = load_case(args.case)
     nx, ny = args.grid
     ranges = {k: getattr(args, k) for k in ('x_range', 'y_range') if getattr(args, k) is not None}
-    s = run_map(
-        case,
-        grid=(nx, ny),
-        x_name=args.x,
-        y_name=args.y,
-        max_times=args.tmax,
-        out_dir=args.out,
-        quiet=args.quiet,
-        procs_per_model=args.procs_per_model,
-        resume=args.resume,
-        reports=args.reports,
-        allow_large=args.yes,
-        **ranges,
-    )
+    with _display(args) as display:
+        s = run_map(
+            case,
+            grid=(nx, ny),
+            x_name=args.x,
+            y_name=args.y,
+            max_times=args.tmax,
+            out_dir=args.out,
+            quiet=args.quiet,
+            procs_per_model=args.procs_per_model,
+            resume=args.resume,
+            reports=args.reports,
+            allow_large=args.yes,
+            progress=display,
+            **ranges,
+        )
     if s is None:  # an MPI rank other than 0
         return 0
     feas = ', '.join(f'{n} for T_max = {t} s' for t, n in s['n_feasible'].items())
@@ -433,12 +455,33 @@ def _front(args):
     writable_dir('--out', out)
     from scmdao.problem.front import run_front
 
-    rows = run_front(
-        case, out, values, args.quiet, fallback=not args.no_fallback, allow_large=args.yes
-    )
+    with _display(args) as display:
+        rows = run_front(
+            case,
+            out,
+            values,
+            args.quiet,
+            fallback=not args.no_fallback,
+            allow_large=args.yes,
+            progress=display,
+        )
     print((Path(out) / 'front.md').read_text())
     print(f'wrote {out}/front.json, {out}/front.md, {out}/front.png and one directory per run')
     return 0 if any(r['success'] for r in rows) else 1
+
+
+def _progress_flags(p):
+    """``--quiet`` and ``--verbose`` of a command that runs studies."""
+    shown = p.add_mutually_exclusive_group()
+    shown.add_argument(
+        '--quiet', action='store_true', help='no progress lines (DIR/run.log has them all)'
+    )
+    shown.add_argument(
+        '--verbose',
+        action='store_true',
+        help='print every driver iteration (a live status line per stage otherwise; '
+        'DIR/run.log has every iteration either way)',
+    )
 
 
 def main(argv=None):
@@ -502,7 +545,7 @@ def main(argv=None):
     )
     p.add_argument('case', help='case file (TOML)')
     p.add_argument('--out', default=None, help='output directory (default out/<case>)')
-    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    _progress_flags(p)
     p.add_argument('--n2-dir', default='n2_diagrams', help='directory of the N2 diagram')
     p.add_argument(
         '--resume',
@@ -600,7 +643,7 @@ def main(argv=None):
         '--tmax', required=True, help='LO:HI:K, K limits from LO to HI seconds (e.g. 3:8:11)'
     )
     p.add_argument('--out', default=None, help='output directory (default out/<case>_front)')
-    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    _progress_flags(p)
     p.add_argument(
         '--no-fallback',
         action='store_true',
