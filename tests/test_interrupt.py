@@ -82,6 +82,7 @@ def test_signal_during_study_keeps_cases_and_resume_reaches_the_optimum(
     s = json.loads((out / 'summary.json').read_text())
     assert s['status'] == 'interrupted' and s['signal'] == sig
     assert s['n_recorded_cases'] == 12 == n_cases(out / 'cases.sql')
+    assert len((out / 'run.log').read_text().splitlines()) == 12  # the log kept every line
     assert not (out / '.scmdao.lock').exists()
 
     resumed = run_here(*args, '--resume')
@@ -90,6 +91,8 @@ def test_signal_during_study_keeps_cases_and_resume_reaches_the_optimum(
     assert r['status'] == 'complete' and r['success']
     assert r['resumed_from']['file'] == 'cases.part1.sql'
     assert n_cases(out / 'cases.part1.sql') == 12
+    log = (out / 'run.log').read_text().splitlines()  # the resumed run's lines follow
+    assert len(log) == 12 + n_cases(out / 'cases.sql')
 
     # the uninterrupted run: the session's A1 study
     ref = json.loads((a1_study.out / 'summary.json').read_text())
@@ -324,6 +327,8 @@ def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path, a1_stu
     assert r['status'] == 'complete' and r['success']
     assert r['resumed_from']['file'] == 'cases.part1.sql'
     assert n_cases(out / 'cases.part1.sql') == 12
+    log = (out / 'run.log').read_text().splitlines()  # the resumed run's lines follow
+    assert len(log) == 12 + n_cases(out / 'cases.sql')
     rel = abs(r['performance']['range_m'] - ref['performance']['range_m']) / abs(
         ref['performance']['range_m']
     )

@@ -17,6 +17,7 @@ swallowed and the run would go on with the interrupted result. `interruptible` t
   model evaluation, also when the block ends by an exception: without this, the evaluation that
   the signal stopped would be recorded with the outputs it had not computed and the metadata
   (success flag, message) of the evaluation before it; a map would take that point as done.
+  A signal that arrives while a case is recorded is raised once every recorder has it.
 
 `RunInterrupted` derives from ``BaseException`` (as ``KeyboardInterrupt`` does) and not from
 ``om.AnalysisError``: no driver records it as a failed point and carries on, and no
@@ -138,10 +139,13 @@ _original_record = None
 
 
 def _guarded_record(self, *args, **kwargs):
-    """``Driver.record_iteration`` that records nothing after a signal (see the module)."""
+    """``Driver.record_iteration`` that records nothing after a signal, a case whole before."""
     if _state.signum is not None:
         return None
-    return _original_record(self, *args, **kwargs)
+    # every recorder records the case or none does: a signal in the middle is raised after the
+    # last (cases.sql and run.log hold the same cases)
+    with deferred():
+        return _original_record(self, *args, **kwargs)
 
 
 @contextlib.contextmanager
