@@ -92,6 +92,7 @@ class Task:
         self.budget = None
         self.notes = []
         self.start = time.perf_counter()
+        self._end = None
         self._finished = False
 
     def update(self, done=None, failed=None, budget=None, notes=None):
@@ -119,8 +120,8 @@ class Task:
         self.display.tick()
 
     def elapsed(self):
-        """Seconds since the task started."""
-        return time.perf_counter() - self.start
+        """Seconds since the task started (until it ended, once it has)."""
+        return (self._end if self._end is not None else time.perf_counter()) - self.start
 
     def left(self):
         """
@@ -169,7 +170,7 @@ class Task:
             more = [f'{self.failed} {self.failed_label}', *self.notes]
         return f'{self.name}: {", ".join(first)}; {", ".join(more)}'
 
-    def finish(self, result=None, notes=None):
+    def finish(self, result=None, notes=None, end=None):
         """
         End the task: its status line is replaced by one summary line.
 
@@ -179,6 +180,9 @@ class Task:
             What it ended with (``Iteration limit reached``, ``feasible``), first in the line.
         notes : list of str or None
             The summary's notes (None: the status line's).
+        end : float or None
+            When it ended (``time.perf_counter()``; None: now), if that is known to be before
+            (a stage whose end is seen at the next stage's first evaluation).
 
         A task ends once: a second call does nothing.
         """
@@ -186,6 +190,7 @@ class Task:
             return
         self._finished = True
         with self.display.lock:
+            self._end = time.perf_counter() if end is None else end
             parts = [*self._counts(summary=True), f'{self.failed} {self.failed_label}']
             parts += self.notes if notes is None else list(notes)
             parts.append(format_time(self.elapsed()))

@@ -102,7 +102,7 @@ class ProgressRecorder(CaseRecorder):
         self._log = None
         self._display = display
         self._tol = feasibility_tol
-        self._t0 = time.perf_counter()
+        self._t0 = self._last = time.perf_counter()
         self._n = 0
         self._task = None
         self._stage = None
@@ -207,7 +207,7 @@ class ProgressRecorder(CaseRecorder):
             return
         if result is None and driver is not None:
             result = _stage_result(driver, self._stage)
-        task.finish(result, notes=self._notes())
+        task.finish(result, notes=self._notes(), end=self._last)  # at its last iteration
 
     def shutdown(self):
         """Close the log, and end a stage still shown (a run stopped before its end)."""

@@ -145,3 +145,15 @@ def test_a_dumb_terminal_or_a_pipe_gets_plain_lines(monkeypatch):
     assert not Display(stream=Terminal()).live
     monkeypatch.setenv('TERM', 'xterm')
     assert not Display(stream=io.StringIO()).live
+
+
+def test_a_task_ended_before_it_is_seen_to_end_says_its_own_time(clock):
+    out = io.StringIO()
+    with Display(stream=out) as display:
+        task = display.task('[c] unconstrained')
+        clock.now += 30.0
+        task.update(done=1)
+        end = clock.now
+        clock.now += 500.0  # the next stage's first evaluation, a long one
+        task.finish(end=end)
+    assert out.getvalue().splitlines()[-1].endswith('; 1 evaluation, 0 failed, 30 s')
