@@ -43,6 +43,11 @@ def reduced_case(folder, name='b_stages', load_factor=2.6):
     return path
 
 
+def _iterations(text):
+    """The iteration lines of a text."""
+    return [ln for ln in text.splitlines() if ITERATION.match(ln)]
+
+
 def _driver_cases(path):
     """The driver cases of our own recorder file, as an OpenMDAO user reads them."""
     cr = om.CaseReader(str(path))
@@ -65,7 +70,7 @@ def test_a_run_in_a_pipe_prints_a_bounded_number_of_lines(study):
     lines = p.stdout.splitlines()
     n = len(_driver_cases(out / 'cases.sql'))
     assert n > 30  # enough iterations that one line each would show
-    assert not [ln for ln in lines if ITERATION.match(ln)]
+    assert not _iterations(p.stdout)
     # the stage summaries, at most a status line per 5 s, and the table
     assert len(lines) < 40, p.stdout
     assert 'range D (m)' in p.stdout and p.stderr == ''
@@ -98,7 +103,7 @@ def test_verbose_prints_every_iteration_line(study, tmp_path):
     out = tmp_path / 'out'
     p = run_here('run', case, '--out', out, '--n2-dir', tmp_path / 'n2', '--verbose')
     assert p.returncode == 0, p.stderr
-    printed = [ln for ln in p.stdout.splitlines() if ITERATION.match(ln)]
+    printed = _iterations(p.stdout)
     log = (out / 'run.log').read_text().splitlines()
     assert printed == log
     assert len(log) == len(_driver_cases(out / 'cases.sql'))
@@ -115,7 +120,7 @@ def test_quiet_prints_no_progress_and_still_logs(tmp_path):
     out = tmp_path / 'out'
     p = run_here('run', case, '--out', out, '--n2-dir', tmp_path / 'n2', '--quiet')
     assert p.returncode == 0, p.stderr
-    assert ' done: ' not in p.stdout and not ITERATION.search(p.stdout)
+    assert ' done: ' not in p.stdout and not _iterations(p.stdout)
     assert len((out / 'run.log').read_text().splitlines()) == len(_driver_cases(out / 'cases.sql'))
     assert p.stdout.startswith('## Performance')
 
@@ -132,7 +137,7 @@ def test_the_python_api_prints_one_line_per_iteration_as_before(tmp_path, capsys
 
     case = load_case(reduced_case(tmp_path, 'b_api', load_factor=2.0))
     run_study(case, tmp_path / 'out', n2_dir=None)
-    printed = [ln for ln in capsys.readouterr().out.splitlines() if ITERATION.match(ln)]
+    printed = _iterations(capsys.readouterr().out)
     assert printed == (tmp_path / 'out' / 'run.log').read_text().splitlines()
 
 
@@ -164,3 +169,66 @@ def test_a_front_shows_its_runs(tmp_path):
     lines = stream.getvalue().splitlines()
     # 3 limits both ways, then GlobalSearch at 3.0 s (which it cannot meet either)
     assert lines == ['[c_sweep] front done: 7 runs, 3 infeasible, 0 s'], lines
+
+
+def run_in_terminal(args, timeout=600):
+    """``python -m scmdao.cli ARGS`` with a pseudo-terminal of 100 columns: status, output."""
+    import fcntl
+    import select
+    import struct
+    import subprocess
+    import sys
+    import termios
+    import time
+
+    from tests.cli import ENV
+
+    leader, follower = os.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack('HHHH', 40, 100, 0, 0))
+    p = subprocess.Popen(
+        [sys.executable, '-m', 'scmdao.cli', *map(str, args)],
+        stdin=follower,
+        stdout=follower,
+        stderr=follower,
+        env=dict(ENV, TERM='xterm-256color', COLUMNS='100'),
+    )
+    os.close(follower)
+    chunks, end = [], time.monotonic() + timeout
+    try:
+        while time.monotonic() < end:
+            ready, _, _ = select.select([leader], [], [], 1.0)
+            if not ready:
+                if p.poll() is not None:
+                    break
+                continue
+            try:
+                data = os.read(leader, 65536)
+            except OSError:  # the terminal closed: the process ended
+                break
+            if not data:
+                break
+            chunks.append(data)
+        p.wait(timeout=max(end - time.monotonic(), 1.0))
+    finally:
+        if p.poll() is None:
+            p.kill()
+        os.close(leader)
+    return p.returncode, b''.join(chunks).decode('utf-8', 'replace')
+
+
+@pytest.mark.integration
+def test_a_run_in_a_terminal_redraws_one_line_per_stage(tmp_path):
+    case = reduced_case(tmp_path)
+    out = tmp_path / 'out'
+    code, text = run_in_terminal(['run', case, '--out', out, '--n2-dir', tmp_path / 'n2'])
+    assert code == 0, text
+    # the live line is redrawn in place (carriage returns, erase-line); what stays is one
+    # summary line per stage, the table and the last line
+    lines = text.replace('\r\n', '\n').split('\n')
+    assert '\x1b[2K' in text and '[b_stages] unconstrained: ' in text
+    assert len(lines) - 1 < 25, text
+    done = [ln.rsplit('\r', 1)[-1] for ln in lines if ' done: ' in ln]
+    stages = json.loads((out / 'summary.json').read_text())['stages']
+    assert [ln.split(' done: ')[0].split('[b_stages] ')[-1] for ln in done] == list(stages)
+    assert not _iterations(text.replace('\r', '\n'))
+    assert len((out / 'run.log').read_text().splitlines()) == len(_driver_cases(out / 'cases.sql'))
