@@ -141,7 +141,8 @@ def new_recording_dir(out, comm=None, clear=True, stale=()):
     comm : MPI.Comm or None
         The run's communicator (None: serial).
     clear : bool
-        Remove ``out/cases.sql*`` (a resumed run renames the old file before).
+        Remove ``out/cases.sql*`` (a resumed run renames the old file before), and the per-rank
+        run logs ``out/run.log_<rank>`` of an MPI run.
     stale : tuple of str
         Other files of an earlier run to remove (``summary.json``, ...).
 
@@ -151,7 +152,7 @@ def new_recording_dir(out, comm=None, clear=True, stale=()):
     if comm is None or comm.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         if clear:
-            for old in out.glob('cases.sql*'):
+            for old in [*out.glob('cases.sql*'), *out.glob('run.log_*')]:
                 old.unlink()
         for name in stale:
             (out / name).unlink(missing_ok=True)
