@@ -8,8 +8,9 @@ left of its budget), a map's points, a front's or a sweep's runs. Where it write
 - a terminal: each running task is one live line, redrawn in place (with ``rich``), and a task
   that ends leaves one summary line;
 - anything else (a pipe, a file, a CI log): a plain status line at most every ``every`` seconds
-  (5 s; once the run is older than ten times that, every tenth of its age, so that a long run
-  prints a few dozen lines, not thousands), and the same summary line when a task ends.
+  (5 s; once the run is older than six times that, every sixth of its age: a run of 20 min
+  prints about 30 such lines, one of a day about 60), and the same summary line when a task
+  ends.
 
 ``verbose`` also prints the lines given to `Display.line` (a study's line per driver
 iteration); in a pipe these then replace the periodic status lines. The display only shows: the
@@ -353,7 +354,7 @@ class Display:
         if self._live is not None or (self.verbose and not self.live):
             return
         now = time.perf_counter()
-        if now - self._last < max(self.every, 0.1 * (now - self._start)):
+        if now - self._last < max(self.every, (now - self._start) / 6.0):
             return
         with self.lock:
             tasks = list(self._tasks)

@@ -53,8 +53,8 @@ def test_a_pipe_gets_a_status_line_every_5_s_at_most_and_fewer_as_the_run_ages(c
     assert len(status) == len(stamps)
     gaps = [b - a for a, b in zip(stamps, stamps[1:], strict=False)]
     assert min(gaps) >= 5.0 - 1e-9
-    # 1,000 s at one line per 5 s would be 200 lines; every tenth of the age after 50 s: ~41
-    assert 20 <= len(status) <= 45, len(status)
+    # 1,000 s at one line per 5 s would be 200 lines; every sixth of the age after 30 s: ~29
+    assert 20 <= len(status) <= 32, len(status)
     assert lines[-1].startswith('[c] search done: feasible; 20000 samples, 0 failed')
     assert 'about' in status[0] and 'left' in status[0]  # a budget the task spends: an estimate
 
@@ -156,4 +156,4 @@ def test_a_task_ended_before_it_is_seen_to_end_says_its_own_time(clock):
         end = clock.now
         clock.now += 500.0  # the next stage's first evaluation, a long one
         task.finish(end=end)
-    assert out.getvalue().splitlines()[-1].endswith('; 1 evaluation, 0 failed, 30 s')
+    assert out.getvalue().splitlines()[-1].endswith('done: 1 evaluation, 0 failed, 30 s')
