@@ -327,8 +327,10 @@ def test_sigkill_during_a_study_then_resume_reaches_the_optimum(tmp_path, a1_stu
     assert r['status'] == 'complete' and r['success']
     assert r['resumed_from']['file'] == 'cases.part1.sql'
     assert n_cases(out / 'cases.part1.sql') == 12
-    log = (out / 'run.log').read_text().splitlines()  # the resumed run's lines follow
-    assert len(log) == 12 + n_cases(out / 'cases.sql')
+    # the killed run's lines, then the resumed run's: SIGKILL cannot wait for the log, which
+    # may miss the line of the case being recorded (here the 12th: the kill follows its commit)
+    log = (out / 'run.log').read_text().splitlines()
+    assert len(log) in (11 + n_cases(out / 'cases.sql'), 12 + n_cases(out / 'cases.sql'))
     rel = abs(r['performance']['range_m'] - ref['performance']['range_m']) / abs(
         ref['performance']['range_m']
     )
