@@ -67,6 +67,12 @@ def reason(err):
     return ' '.join(str(err).split())
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_text_atomic(path, text):
     """
     Write a text file whole or not at all: into a temporary file beside it, then renamed over it.
@@ -86,10 +92,13 @@ def write_text_atomic(path, text):
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     try:
-        with os.fdopen(fd, 'w') as f:
+        # UTF-8 whatever the locale (an XDSM page embeds non-ASCII script), and the mode a
+        # plain open() would give (mkstemp's is 0600)
+        with os.fdopen(fd, 'w', encoding='utf-8') as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):

@@ -23,16 +23,14 @@ start design in the top row. Nothing of it is written by hand:
 ``xdsmjs`` package's JavaScript and CSS, embedded: the file needs no network and no LaTeX).
 """
 
-import contextlib
 import html
 import json
-import os
-import tempfile
 
 import numpy as np
 import openmdao.api as om
 
 from scmdao.core.errors import InputError, InputTypeError, shown
+from scmdao.core.output import write_text_atomic
 from scmdao.core.paths import check_name, inside
 
 #: The XDSMjs node of the driver.
@@ -401,19 +399,5 @@ def write_xdsm(prob, out_dir, name):
     page = xdsm_html(prob, f'scmdao: {name} (XDSM)')
     if prob.comm.rank == 0:
         target.parent.mkdir(parents=True, exist_ok=True)
-        _write_utf8(target, page)
+        write_text_atomic(target, page)
     return target
-
-
-def _write_utf8(path, text):
-    """Write a UTF-8 file whole or not at all (the viewer's script is not ASCII)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
-    try:
-        with os.fdopen(fd, 'w', encoding='utf-8', newline='\n') as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
