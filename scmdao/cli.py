@@ -15,6 +15,7 @@ from scmdao.core.output import DiskFull, is_disk_full
 from scmdao.core.paths import default_out, inside
 from scmdao.core.work import check
 from scmdao.maneuver import DEFAULT_INTERVALS
+from scmdao.problem import front as front_defaults
 
 
 def _info(args):
@@ -482,6 +483,10 @@ def _front(args):
             fallback=not args.no_fallback,
             allow_large=args.yes,
             progress=display,
+            refine=args.refine,
+            range_tol=args.range_tol,
+            knee_width=args.knee_width,
+            bracket_width=args.bracket_width,
         )
     print((Path(out) / 'front.md').read_text())
     print(f'wrote {out}/front.json, {out}/front.md, {out}/front.png and one directory per run')
@@ -665,7 +670,34 @@ def main(argv=None):
     p.add_argument(
         '--no-fallback',
         action='store_true',
-        help='do not run the GlobalSearch driver at a T_max no continuation run met',
+        help='do not run the GlobalSearch driver at the edge of the infeasible bracket',
+    )
+    p.add_argument(
+        '--refine',
+        type=_int_at_least('--refine', 0),
+        default=front_defaults.REFINE,
+        help='at most N limits added by bisection at the knee and the infeasible bracket '
+        f'(default {front_defaults.REFINE}; 0: the listed limits only)',
+    )
+    p.add_argument(
+        '--range-tol',
+        type=_positive('--range-tol'),
+        default=front_defaults.RANGE_TOL,
+        help='bisect neighbours whose optimal ranges differ by more than this (m, default '
+        f'{front_defaults.RANGE_TOL:g})',
+    )
+    p.add_argument(
+        '--knee-width',
+        type=_positive('--knee-width'),
+        default=front_defaults.KNEE_WIDTH,
+        help=f'... while more than this apart (s, default {front_defaults.KNEE_WIDTH:g})',
+    )
+    p.add_argument(
+        '--bracket-width',
+        type=_positive('--bracket-width'),
+        default=front_defaults.BRACKET_WIDTH,
+        help='bisect the infeasible bracket while wider than this (s, default '
+        f'{front_defaults.BRACKET_WIDTH:g})',
     )
     p.set_defaults(func=_front)
     p = sub.add_parser(

@@ -776,7 +776,15 @@ LIMIT_CLI = [
     (['maneuver', A1, '--intervals', '201'], ['--intervals = 201', 'soft limit of 200']),
     (['maneuver', A1, '--intervals', '1001', '--yes'], ['hard limit of 1000']),
     (['maneuver', A1, '--intervals', '20000'], ['--intervals = 20000', 'hard limit of 1000']),
-    (['front', 'cases/c_sweep.toml', '--tmax', '3:8:21'], ['--tmax', '= 21', 'soft limit of 20']),
+    (
+        ['front', 'cases/c_sweep.toml', '--tmax', '3:8:21', '--refine', '0'],
+        ['--tmax', '= 21', 'soft limit of 20'],
+    ),
+    # the limits the refinement may add count before anything runs
+    (
+        ['front', 'cases/c_sweep.toml', '--tmax', '3:8:13', '--refine', '8'],
+        ['--tmax (K) + --refine = 21', 'soft limit of 20'],
+    ),
     (['front', 'cases/c_sweep.toml', '--tmax', '3:8:101', '--yes'], ['hard limit of 100']),
     (['front', 'cases/c_sweep.toml', '--tmax', '3:8:1000000000'], ['hard limit of 100']),
     (['run', SPEED + MANEUVER + 'intervals = 201\n'], ['intervals = 201', 'soft limit of 200']),

@@ -1,5 +1,7 @@
 """
-The range against maneuver-time-limit front: an epsilon-constraint sweep in T_max.
+The range against maneuver-time-limit front, refined where the optimal range changes.
+
+An epsilon-constraint sweep in T_max.
 
 `run_front` runs a case with a maneuver constraint at each T_max of a list, twice:
 
@@ -9,10 +11,28 @@ The range against maneuver-time-limit front: an epsilon-constraint sweep in T_ma
 
 At each T_max the front keeps the best feasible design of every run of both directions whose
 maneuver time meets that limit (a design found for another T_max counts where it is feasible).
-A T_max where no run found a feasible design is run once more with the GlobalSearch driver
-(``[front] fallback``); if that fails too, the point is reported and drawn as infeasible, never
-as an optimum. The slope at each point is dD*/dT_max from the KKT multipliers of the run that
-found its design (`scmdao.problem.sensitivity`), zero where the limit is not active.
+
+**Refinement** (``refine`` added limits at most, counted before anything runs): the front then
+bisects, widest interval first,
+
+- the **knee**: two neighbouring limits whose optimal ranges differ by more than ``range_tol``
+  and are more than ``knee_width`` apart;
+- the **infeasible bracket**: the largest limit where no design was found and the smallest
+  where one was, while they are more than ``bracket_width`` apart.
+
+A new limit is run from both neighbours' designs: the looser one's (tightening) and, where it
+has one, the tighter one's (loosening; a feasible start, since its design meets the new limit).
+
+**Fallback** (``[front] fallback``, on by default): at the edge of the infeasible bracket (the
+largest T_max where no run found a design below the smallest where one did), the GlobalSearch
+driver runs once. If it finds a design the bracket moves and the refinement goes on; if not, the
+edge and every tighter limit are reported and drawn as infeasible, never as an optimum. The
+feasible sets are nested (a design that meets a tighter limit meets every looser one), so a
+global search below an edge where one found nothing is not run.
+
+The slope at each point is dD*/dT_max from the KKT multipliers of the run that found its design
+(`scmdao.problem.sensitivity`), zero where the limit is not active; `front_report.slope_checks`
+compares it with the secants to the neighbouring points.
 
 Writes ``OUT/front.json``, ``OUT/front.md``, ``OUT/front.png`` and one directory per run
 (``OUT/<direction>/tmax_<T>``).
@@ -22,15 +42,22 @@ import copy
 import json
 
 from scmdao.core.errors import InputError, writable_dir
-from scmdao.core.output import save_figure, write_text_atomic
+from scmdao.core.output import write_text_atomic
 from scmdao.core.paths import check_outputs, inside
 from scmdao.core.progress import start_task
 from scmdao.core.work import check, check_case_work
 from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
 from scmdao.problem.case import COMMON_DRIVER_KEYS
+from scmdao.problem.front_report import front_markdown, plot_front, slope_checks
 
 #: The two continuation directions, in the order they run.
 DIRECTIONS = ('tightening', 'loosening')
+
+#: Refinement defaults: added limits, range tolerance (m), knee and bracket widths (s).
+REFINE = 8
+RANGE_TOL = 1.0
+KNEE_WIDTH = 0.05
+BRACKET_WIDTH = 0.1
 
 
 def parse_tmax(text):
@@ -66,6 +93,17 @@ def parse_tmax(text):
     return [lo + (hi - lo) * i / (k - 1) for i in range(k)]
 
 
+def _positive(name, value, integer=False):
+    """A refinement setting: a number > 0 (an integer >= 0 for a count)."""
+    kind = int if integer else (int, float)
+    ok = isinstance(value, kind) and not isinstance(value, bool)
+    ok = ok and (value >= 0 if integer else 0.0 < value < float('inf'))
+    if not ok:
+        allowed = 'an integer >= 0' if integer else 'a finite number > 0'
+        raise InputError(f'{name} = {value!r} must be {allowed}')
+    return value
+
+
 def _point(case, tmax, start, direction, driver=None):
     point = copy.deepcopy(case)
     point.sweep = None
@@ -82,6 +120,10 @@ def _row(tmax, direction, s, out):
     ok = bool(s.get('success'))
     perf = s.get('performance') or {}
     sens = s.get('sensitivities') or {}
+    # the inequality constraints and design bounds at the optimum (the trims' equality
+    # residuals, always at their value, are left out)
+    active = [a for a in sens.get('active') or [] if not a.endswith('_residual')]
+    active += [f'{b} (bound)' for b in s.get('active_bounds') or []]
     return {
         'max_time_s': tmax,
         'direction': direction,
@@ -90,9 +132,19 @@ def _row(tmax, direction, s, out):
         'maneuver_time_s': perf.get('maneuver_time_s') if ok else None,
         'dD_dTmax_m_per_s': sens.get('dD_dTmax_m_per_s') if ok else None,
         'kkt_residual': sens.get('kkt_residual') if ok else None,
+        'active': active if ok else None,
         'design': s.get('design') if ok else None,
         'out': str(out),
     }
+
+
+def _global_driver(case):
+    """GlobalSearch's options, with the case's driver keys that GlobalSearch takes."""
+    # a RandomRestart table's radius is not one of them
+    kept = {k: v for k, v in case.driver.items() if k in GLOBAL_OPTIONS or k in COMMON_DRIVER_KEYS}
+    driver = {**case_options({}, options=GLOBAL_OPTIONS), **kept}
+    driver['name'] = 'GlobalSearch'
+    return driver
 
 
 def run_front(
@@ -104,9 +156,13 @@ def run_front(
     fallback=True,
     allow_large=False,
     progress=None,
+    refine=REFINE,
+    range_tol=RANGE_TOL,
+    knee_width=KNEE_WIDTH,
+    bracket_width=BRACKET_WIDTH,
 ):
     """
-    Run the T_max front of a case.
+    Run the T_max front of a case, refined at its knee and at the edge of what is feasible.
 
     Parameters
     ----------
@@ -122,27 +178,41 @@ def run_front(
         ``run(case, out_dir, quiet)`` -> summary of one optimization (default
         `scmdao.problem.study.run_study`, with no N2 diagram).
     fallback : bool
-        Run the GlobalSearch driver at a T_max that no continuation run met.
+        Run the GlobalSearch driver at the edge of the infeasible bracket.
     allow_large : bool
         Allow more T_max values (or sizes of the case) than their soft limits
         (`scmdao.core.work`; ``--yes``).
     progress : scmdao.core.progress.Display or None
         The progress display: a status line of the front (runs done, infeasible ones, time
         left) above that of the running study's stage (`run_study`, for the default ``run``).
+    refine : int
+        At most this many limits added by bisection (0: the listed limits only).
+    range_tol : float
+        Neighbouring optimal ranges that differ by more than this (m) are bisected.
+    knee_width : float
+        ... while the limits are more than this far apart (s).
+    bracket_width : float
+        The infeasible bracket is bisected while wider than this (s).
 
     Returns
     -------
     list of dict
         One row per T_max, ascending: ``max_time_s``, ``success``, ``range_m``,
-        ``maneuver_time_s``, ``dD_dTmax_m_per_s``, ``design``, ``found_by`` (the run:
-        direction and T_max) and ``status``.
+        ``maneuver_time_s``, ``dD_dTmax_m_per_s``, ``active``, ``design``, ``found_by`` (the
+        run: direction and T_max), ``status``, ``added`` (a limit of the refinement) and
+        ``slope_check`` (`front_report.slope_checks`).
     """
     if case.maneuver is None:
         raise InputError(f'case {case.name!r} has no maneuver constraint: a front needs one')
     values = sorted({float(t) for t in tmax_values})
     if len(values) < 2:
         raise InputError(f'tmax_values {list(tmax_values)!r} must hold at least 2 values')
-    check('front', len(values), '--tmax (K)', allow_large)
+    refine = _positive('refine', refine, integer=True)
+    range_tol = _positive('range_tol', range_tol)
+    knee_width = _positive('knee_width', knee_width)
+    bracket_width = _positive('bracket_width', bracket_width)
+    # the listed and the added limits, each run twice (and once more at most by the fallback)
+    check('front', len(values) + refine, '--tmax (K) + --refine', allow_large)
     check_case_work(case, allow_large)
     out = check_outputs(writable_dir('--out', out_dir), ('front.json', 'front.md', 'front.png'))
     if run is None:
@@ -153,7 +223,8 @@ def run_front(
                 point, sub, quiet, None, kind='sweep', allow_large=True, progress=progress
             )
 
-    # the fallback runs, if any, are added to the total when they are known
+    listed = list(values)
+    # the added and fallback runs are added to the total when they are known
     task = start_task(
         None if quiet else progress,
         f'[{case.name}] front',
@@ -163,37 +234,54 @@ def run_front(
         failed_label='infeasible',
     )
     runs = []
+
+    def one(tmax, start, direction, driver=None):
+        sub = inside(out, direction, f'tmax_{tmax:g}')
+        s = run(_point(case, tmax, start, direction, driver), sub, quiet)
+        runs.append(_row(tmax, direction, s, sub))
+        task.update(done=len(runs), failed=task.failed + (not runs[-1]['success']))
+        return runs[-1]
+
     for direction in DIRECTIONS:
         order = values[::-1] if direction == 'tightening' else values
         start = dict(case.design)
         for tmax in order:
-            sub = inside(out, direction, f'tmax_{tmax:g}')
-            s = run(_point(case, tmax, start, direction), sub, quiet)
-            row = _row(tmax, direction, s, sub)
-            runs.append(row)
-            task.update(done=len(runs), failed=task.failed + (not row['success']))
+            row = one(tmax, start, direction)
             if row['success']:
                 start.update(row['design'])
-    rows = _best(values, runs)
-    if fallback:
-        task.total = len(runs) + sum(not r['success'] for r in rows)
-        for r in rows:
-            if r['success']:
-                continue
-            # GlobalSearch's defaults where the case's driver table does not set the key; of
-            # that table only what GlobalSearch takes (a RandomRestart table's radius is not)
-            kept = {
-                k: v
-                for k, v in case.driver.items()
-                if k in GLOBAL_OPTIONS or k in COMMON_DRIVER_KEYS
-            }
-            driver = {**case_options({}, options=GLOBAL_OPTIONS), **kept}
-            driver['name'] = 'GlobalSearch'
-            sub = inside(out, 'global', f'tmax_{r["max_time_s"]:g}')
-            s = run(_point(case, r['max_time_s'], case.design, 'global', driver), sub, quiet)
-            runs.append(_row(r['max_time_s'], 'global', s, sub))
-            task.update(done=len(runs), failed=task.failed + (not runs[-1]['success']))
+    # the bracket first (bisection, then GlobalSearch at its edge, again while that finds a
+    # design), then the knee, widest interval first
+    tried, added, edge_done = set(), 0, False
+    widths = (range_tol, knee_width, bracket_width)
+    while True:
         rows = _best(values, runs)
+        bracket, knee = _splits(rows, *widths) if added < refine else (None, None)
+        split = bracket
+        if split is None and not edge_done:
+            edge = _edge(rows)
+            if fallback and edge is not None and edge not in tried:
+                tried.add(edge)
+                task.total = (task.total or 0) + 1
+                found = one(edge, case.design, 'global', _global_driver(case))['success']
+                edge_done = not found
+                continue
+            edge_done = True
+        split = split or knee
+        if split is None:
+            break
+        lower, upper = split
+        tmax = round(0.5 * (lower['max_time_s'] + upper['max_time_s']), 9)
+        starts = [('tightening', upper)] + [('loosening', lower)] * lower['success']
+        task.total = (task.total or 0) + len(starts)
+        for direction, neighbour in starts:
+            one(tmax, {**case.design, **neighbour['design']}, direction)
+        values = sorted({*values, tmax})
+        added += 1
+    rows = _best(values, runs, tried)
+    for r in rows:
+        r['added'] = r['max_time_s'] not in listed
+    for r, c in zip(rows, slope_checks(rows), strict=True):
+        r['slope_check'] = c
     task.finish()
     write_text_atomic(
         inside(out, 'front.json'), json.dumps({'front': rows, 'runs': runs}, indent=2)
@@ -203,9 +291,38 @@ def run_front(
     return rows
 
 
-def _best(values, runs):
+def _splits(rows, range_tol, knee_width, bracket_width):
+    """
+    The neighbouring rows to bisect next: (the infeasible bracket, the widest knee interval).
+
+    Either is None where nothing asks for it.
+    """
+    bracket, knee = None, None
+    for a, b in zip(rows, rows[1:], strict=False):
+        width = b['max_time_s'] - a['max_time_s']
+        if not b['success']:
+            continue
+        if not a['success']:
+            if width > bracket_width:
+                bracket = (a, b)
+        elif abs(b['range_m'] - a['range_m']) > range_tol and width > knee_width:
+            if knee is None or width > knee[1]['max_time_s'] - knee[0]['max_time_s'] + 1e-12:
+                knee = (a, b)
+    return bracket, knee
+
+
+def _edge(rows):
+    """The largest infeasible T_max below the smallest feasible one (the largest if none is)."""
+    bad = [r['max_time_s'] for r in rows if not r['success']]
+    good = [r['max_time_s'] for r in rows if r['success']]
+    below = [t for t in bad if not good or t < min(good)]
+    return max(below) if below else None
+
+
+def _best(values, runs, searched=()):
     """The best feasible design for each T_max over every run whose T meets it."""
     rows = []
+    searched = sorted(searched)
     for tmax in values:
         meets = [
             q
@@ -215,14 +332,23 @@ def _best(values, runs):
             and q['maneuver_time_s'] <= tmax + 1e-6
         ]
         if not meets:
+            status = 'infeasible: no run found a design that meets every constraint'
+            above = [t for t in searched if t >= tmax]
+            if above:
+                status += (
+                    f' (GlobalSearch found none at T_max = {above[0]:g} s'
+                    + ('' if above[0] == tmax else ', a looser limit')
+                    + ')'
+                )
             rows.append(
                 {
                     'max_time_s': tmax,
                     'success': False,
-                    'status': 'infeasible: no run found a design that meets every constraint',
+                    'status': status,
                     'range_m': None,
                     'maneuver_time_s': None,
                     'dD_dTmax_m_per_s': None,
+                    'active': None,
                     'design': None,
                     'found_by': None,
                 }
@@ -243,88 +369,9 @@ def _best(values, runs):
                 # the slope of the run at this T_max; a design found for another limit, where
                 # it is inside this one's, has T_max inactive
                 'dD_dTmax_m_per_s': b['dD_dTmax_m_per_s'] if own else 0.0,
+                'active': b.get('active'),
                 'design': b['design'],
                 'found_by': {'direction': b['direction'], 'max_time_s': b['max_time_s']},
             }
         )
     return rows
-
-
-def front_markdown(name, rows):
-    """The front as a Markdown table."""
-    lines = [
-        f'# {name}: optimal range against the maneuver time limit',
-        '',
-        '| T_max (s) | result | range D (m) | T_mocp (s) | dD*/dT_max (m/s) | found by |',
-        '|---:|---|---:|---:|---:|---|',
-    ]
-    for r in rows:
-        if not r['success']:
-            lines.append(f'| {r["max_time_s"]:g} | **infeasible** | | | | |')
-            continue
-        f = r['found_by']
-        slope = r['dD_dTmax_m_per_s']
-        lines.append(
-            f'| {r["max_time_s"]:g} | {r["status"]} | {r["range_m"]:.1f} | '
-            f'{r["maneuver_time_s"]:.3f} | {"" if slope is None else f"{slope:.4g}"} | '
-            f'{f["direction"]}, T_max = {f["max_time_s"]:g} s |'
-        )
-    return '\n'.join(lines) + '\n'
-
-
-def plot_front(rows, path, title=''):
-    """
-    Range against T_max, with the multiplier slope drawn at each point and the infeasible marked.
-
-    Parameters
-    ----------
-    rows : list of dict
-        `run_front`'s rows.
-    path : str or Path
-        The PNG to write.
-    title : str
-        Figure title.
-    """
-    import matplotlib
-
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    from scmdao.problem.plots import mark_on_axis
-
-    ok = [r for r in rows if r['success']]
-    bad = [r for r in rows if not r['success']]
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    if ok:
-        t = [r['max_time_s'] for r in ok]
-        d = [r['range_m'] for r in ok]
-        ax.plot(t, d, 'o-', color='C0', label='best feasible design')
-        span = 0.25 * (max(r['max_time_s'] for r in rows) - min(r['max_time_s'] for r in rows))
-        span /= max(len(rows) - 1, 1)
-        for r in ok:
-            s = r['dD_dTmax_m_per_s']
-            if s is None:
-                continue
-            x0, y0 = r['max_time_s'], r['range_m']
-            ax.plot([x0 - span, x0 + span], [y0 - s * span, y0 + s * span], '-', color='C3', lw=2)
-        ax.plot([], [], '-', color='C3', lw=2, label='slope dD*/dT_max (KKT multiplier)')
-    if bad:
-        # on the axis, not at a range: an infeasible limit has no optimum to draw
-        mark_on_axis(
-            ax,
-            [r['max_time_s'] for r in bad],
-            label='no feasible design found (no optimum)',
-            color='k',
-            height=0.04,
-            ms=10,
-            mew=2,
-            zorder=None,
-        )
-    ax.set_xlabel('maneuver time limit T_max (s)')
-    ax.set_ylabel('optimal range D* (m)')
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc='lower right')
-    fig.tight_layout()
-    save_figure(fig, path, dpi=120)
-    plt.close(fig)

@@ -165,6 +165,7 @@ def test_a_front_shows_its_runs(tmp_path):
             [3.0, 3.5, 6.0],
             run=Synthetic(),
             progress=display,
+            refine=0,
         )
     lines = stream.getvalue().splitlines()
     # 3 limits both ways, then GlobalSearch at 3.0 s (which it cannot meet either)
