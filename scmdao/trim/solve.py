@@ -270,9 +270,10 @@ def trim(
         Raise `TrimError` when no feasible trim is found (default); otherwise return the
         result with ``success=False``.
     fallback : bool
-        If no start succeeds, try again along two deterministic paths (default): for a
-        constrained trim, from the unconstrained one; for a turn, by continuation in the load
-        factor from level flight (n = 1 to n in four steps).
+        If no start succeeds, try again along deterministic paths (default): for a turn,
+        from the design's own level trim; for a constrained trim, from the unconstrained one;
+        for a turn, by continuation in the load factor from level flight (n = 1 to n in four
+        steps).
     multistart : bool
         Solve from every start of `TRIM_STARTS` (and ``guess``) and keep the lowest-thrust
         successful trim (default), so that the result depends on the design alone; with False
@@ -431,6 +432,25 @@ def _fallback(d, speed, load_factor, env, opts, limits, z0, constrained):
 
     starts = []
     if load_factor > 1.0:
+        # the design's own level trim, as the start of the turn's: where the turn trim holds a
+        # control at its limit (the cavitator, at C-active's optimum) the deterministic starts
+        # and the unconstrained continuation below can all end on the other, high-thrust
+        # branch, while the level trim is in the right one (docs/model.md, "Trim")
+        level = trim(
+            d,
+            speed,
+            1.0,
+            env,
+            opts,
+            limits,
+            constrained=constrained,
+            raise_on_failure=False,
+            fallback=False,
+        )
+        if level.success:
+            r = attempt(level.vector, load_factor, constrained)
+            if r.success:
+                return r
         z = None
         for n in np.linspace(1.0, load_factor, 5)[:-1]:
             r = attempt(z, float(n), False)
