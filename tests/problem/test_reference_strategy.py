@@ -1,12 +1,10 @@
 """
 The reference's strategy (SPEC section 9) on study C-active. Its first stage leaves out the
 operational constraints and does not solve the maneuver (the stage hook switches it off), and
-its check re-solves the trims of the candidate before judging it. From the A2 optimum (feasible
-for C-active on this model) it keeps the better design it converges to; from the nominal its
-first stage reaches the better A2 design (1574.8 m), whose n = 2 trim the check's standalone
-trim solve does not find, and the search and restricted stage end on a worse local optimum
-(1544.9 m, docs/studies.md): where it starts decides where it ends.
-"""
+its check re-solves the trims of the candidate before judging it. From the nominal its first
+stage reaches the best design known (1574.8 m), whose n = 2 turn trim holds the cavitator at its
+limit, and the check accepts it; from the A2 optimum SLSQP reports (on the speed bound) it keeps
+the design it converges to, 1570.08 m (docs/studies.md): where it starts decides where it ends."""
 
 import json
 import os
@@ -65,10 +63,13 @@ def test_c_active_from_the_a2_optimum_does_not_fall_back(tmp_path):
 
 
 @pytest.mark.slow
-def test_c_active_from_the_nominal_ends_on_a_worse_local_optimum_than_from_a2(tmp_path):
-    # docs/studies.md: 1544.9 m from the nominal (the restricted ball around the A2 optimum,
-    # whose n = 2 trim the check's trim() misses), 1570.08 m from the A2 optimum; both feasible
+def test_c_active_from_the_nominal_ends_on_a_better_local_optimum_than_from_a2(tmp_path):
+    # docs/studies.md: 1574.81 m from the nominal, accepted by the check (its n = 2 turn trim,
+    # at the cavitator limit, found from the level trim: tests/trim/test_trim_starts.py);
+    # 1570.08 m from the A2 optimum; both feasible
     a = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_nominal'))
     b = _feasible_with_the_maneuver(_c_active(tmp_path, 'from_a2', A2_OPTIMUM))
-    assert a['performance']['range_m'] == pytest.approx(1544.93, abs=0.01)
+    assert a['performance']['range_m'] == pytest.approx(1574.806, abs=0.01)
+    assert list(a['stages']) == ['unconstrained', 'check']
+    assert a['turn_controls']['cavitator_deg'] == pytest.approx(4.5, abs=1e-6)
     assert b['performance']['range_m'] == pytest.approx(1570.08, abs=0.01)
