@@ -8,7 +8,9 @@ RandomRestartDriver: the reference's "simple strategy" for a disconnected feasib
    satisfies every constraint or ``max_samples`` are spent;
 4. ``restricted``: optimize with every constraint from the feasible sample, with the design
    variables restricted to the ball of the same radius around it (the max-norm ball, i.e. a box,
-   intersected with the bounds).
+   intersected with the bounds). If it stops on a failed analysis or ends infeasible, the
+   driver ends at the best point of the stage that met every constraint (the sample, if none
+   was better).
 
 The search evaluates its samples in batches of ``search_batch`` and stops at the end of the first
 batch that holds a feasible sample, taking the first feasible one in sample order. Under MPI with
@@ -72,6 +74,7 @@ class RandomRestartDriver(StagedDriver):
         self._switches = None
         self._best_first = None
         self._last_good = None
+        self._best_restricted = None
 
     def declare_options(self):
         """Declare the options of the stages, the search and the model copies."""
@@ -106,9 +109,17 @@ class RandomRestartDriver(StagedDriver):
             True if the analysis failed.
         """
         self._count(failure)
-        if failure or self._stage != 'unconstrained':
+        if failure or self._stage not in ('unconstrained', 'restricted'):
             return
         tol = self.options['feasibility_tol']
+        if self._stage == 'restricted':
+            # the best point of the restricted stage that meets every constraint: where the
+            # driver ends if that stage stops on a failed analysis or ends infeasible
+            if self._violation() <= tol:
+                f = self._objective()
+                if self._best_restricted is None or f < self._best_restricted[0]:
+                    self._best_restricted = (f, self._normalized())
+            return
         if self._switches is not None:
             self._switches.append(self._violation(self._operational()) <= tol)
         # the best point of the first stage that meets the non-operational constraints: where
@@ -238,14 +249,17 @@ class RandomRestartDriver(StagedDriver):
             np.where(mask, np.clip(xf + r, 0.0, 1.0), 1.0),
         )
         self._set_normalized(xf)
+        self._best_restricted = None
         done = self._local('restricted', list(self._all_cons), box=box)
         x2 = self._normalized()
         self._enter('final')
         good = self._evaluate(x2) and self._violation() <= tol
         if not good:
-            # the restricted stage failed or ended infeasible: fall back to the feasible sample
-            self._evaluate(xf)
-            x2 = xf
+            # the restricted stage failed or ended infeasible: fall back to the best feasible
+            # point it evaluated (its first is the feasible sample itself), else to the sample
+            best = self._best_restricted
+            x2 = xf if best is None else best[1]
+            self._evaluate(x2)
         self._note('restricted', x2)
         self._stage = None
         return not (done or good) and self._violation() > tol

@@ -273,3 +273,53 @@ def test_the_banner_filter_passes_everything_else_on():
     f.close_line()  # the end of a stage passes on what is held
     assert out.getvalue() == 'iter 1\nafter the run\nOptimization FAILED'
     assert f.writable() and f.encoding == out.encoding
+
+
+class FailsInRestricted(om.ExplicitComponent):
+    """
+    An extra output t = 0 whose analysis fails at the design of the 8th evaluation of the
+    restricted stage, and at that design ever after (a failure zone found on the way).
+    """
+
+    def initialize(self):
+        self.armed, self.calls, self.bad = False, 0, None
+
+    def setup(self):
+        self.add_input('x', 3.6)
+        self.add_input('y', 0.0)
+        self.add_output('t')  # depends on nothing: no partials
+
+    def compute(self, i, o):
+        here = (float(i['x'][0]), float(i['y'][0]))
+        if self.armed:
+            self.calls += 1
+            if self.calls == 8:
+                self.bad = here
+        if self.bad is not None and np.allclose(here, self.bad, rtol=0.0, atol=1e-12):
+            raise om.AnalysisError(f'{here} is in a failure zone found by the restricted stage')
+        o['t'] = 0.0
+
+
+def test_a_failed_restricted_stage_ends_at_its_best_feasible_point(tmp_path):
+    comp = FailsInRestricted()
+
+    def arm(prob, stage):
+        comp.armed = stage == 'restricted'
+
+    d = rr(radius=0.1, seed=0, max_samples=200, stage_hook=arm)
+    p = build(d, tmp_path / 'rr.sql', expensive=comp)
+    p.run_driver()
+    assert d.stage_summary['restricted']['error'] is not None  # it stopped on the failure
+    cr = om.CaseReader(str(tmp_path / 'rr.sql'))
+    cases = [cr.get_case(c) for c in cr.list_cases('driver', out_stream=None)]
+    restricted = [
+        c
+        for c in cases
+        if c.name.startswith('restricted') and c.success and c['g'][0] >= 0.8 - 1e-6
+    ]
+    sample = [c for c in cases if c.name.startswith('search') and c.success and c['g'][0] >= 0.8]
+    best = min(c['f'][0] for c in restricted)
+    # the restricted stage improved on the sample before it failed, and the driver keeps that
+    assert best < sample[0]['f'][0] - 1e-6
+    assert p.get_val('f')[0] == pytest.approx(best, rel=1e-12)
+    assert p.get_val('g')[0] >= 0.8 - 1e-9
