@@ -1,22 +1,14 @@
 """
 The registry of the model's named quantities, in the spirit of Aviary's variable metadata.
 
-Every design variable, trim unknown, trim residual and constraint is declared here once, with
-its units, shape, reference scale, bounds and the places it applies. The components, the study
-builder, the case schema, the maps and the maneuver's path constraints read these entries;
-nothing else repeats a name, a unit, a scale or a bound.
-
-Where a quantity applies (`Quantity.applies`):
-
-``vehicle``
-    Once per design in the study model (geometry and cavity outputs).
-``level_trim``, ``turn_trim``
-    At each flight condition of the study model (outputs of its `Trim` component).
-``trim_solve``
-    The standalone lowest-thrust trim (`scmdao.trim.solve.trim`): its NLP imposes the entry, the
-    map's `TrimSolve` outputs it, and the study starts from it.
-``maneuver_path``
-    A path constraint of the maneuver optimal control problem.
+Every variable of the model's components, every design variable, trim unknown, trim residual,
+state, control and constraint is declared here once (`Quantity`, `scmdao.config.quantity`), with
+its units, description, shape, reference scales, bounds and the places it applies; the outputs
+that are only reported are in `scmdao.config.reported`, part of the registry. The components
+declare their variables from it (`scmdao.config.variables.add_registered_input`), and the study
+builder, the case schema, the NLPs, the maps and the maneuver's path constraints read its
+entries: nothing else repeats a name, a unit, a scale or a bound. Each name is registered once
+(`quantities`).
 
 A constraint is *configurational* where it applies to the vehicle or the level trim, and
 *operational* at the flight conditions of `OPERATIONAL_CONDITIONS` (the turn and the maneuver),
@@ -29,110 +21,73 @@ constraints are the `MANEUVER_LIMITS` entries, with their expressions in
 (``limit``, in the form ``limit_form``).
 """
 
-import math
-from dataclasses import dataclass, field
+from scmdao.config import reported
+from scmdao.config.motion import (
+    CONTROL_QUANTITIES,
+    CONTROL_UNKNOWNS,
+    POSITION,
+    STATE_QUANTITIES,
+    TRIM_RESIDUALS,
+    TRIM_UNKNOWNS,
+)
+from scmdao.config.quantity import (
+    CONTEXTS,
+    LEVEL_TRIM,
+    LIMIT_FORMS,
+    MANEUVER_PATH,
+    OPERATIONAL_CONDITIONS,
+    TRIM_SOLVE,
+    TRIMS,
+    TURN_TRIM,
+    VEHICLE,
+    Quantity,
+    applying,
+    by_name,
+    element_names,
+    flat,
+    slices,
+)
 
-VEHICLE = 'vehicle'
-LEVEL_TRIM = 'level_trim'
-TURN_TRIM = 'turn_trim'
-TRIM_SOLVE = 'trim_solve'
-MANEUVER_PATH = 'maneuver_path'
-#: Every place a quantity may apply.
-CONTEXTS = (VEHICLE, LEVEL_TRIM, TURN_TRIM, TRIM_SOLVE, MANEUVER_PATH)
-#: The flight conditions of the study model, as (group name, load factor role).
-TRIMS = (LEVEL_TRIM, TURN_TRIM)
-#: The conditions whose constraints are operational rather than configurational.
-OPERATIONAL_CONDITIONS = (TURN_TRIM, 'maneuver')
-
-#: How a limit value L bounds a maneuver path quantity (`Quantity.limit_form`): ``band``,
-#: -L <= value <= L; ``square``, value <= L^2 with the reference L^2 (the value is a square).
-LIMIT_FORMS = ('band', 'square')
-
-
-@dataclass(frozen=True)
-class Quantity:
-    """
-    Metadata of one named quantity.
-
-    Attributes
-    ----------
-    name : str
-        The name users see (OpenMDAO variable, case file, recorder).
-    units : str or None
-        OpenMDAO units (None for a dimensionless value).
-    desc : str
-        What it is, with its SPEC equation.
-    shape : int
-        Flat size.
-    ref : float or tuple
-        Reference magnitude of the study's driver (``ref`` of ``add_design_var`` or
-        ``add_constraint``).
-    lower, upper : float, tuple or None
-        Bounds (physical units); None where open (a control's bounds come from `ControlLimits`).
-    equals : float or None
-        Value of an equality constraint.
-    applies : frozenset
-        Where it applies (see the module docstring).
-    component : str
-        The component of the study model that computes it (``geometry``, ``cavity``, ``trim``,
-        ``maneuver``), or ``design`` for an independent variable.
-    nlp_ref : float, tuple or None
-        Reference magnitude in the CasADi NLPs (the standalone trim and the maneuver): a row or
-        an unknown there is value / nlp_ref. None: same as ``ref``.
-    elements : tuple
-        Names of the entries of a vector quantity (``name_1`` ... by default).
-    limit : str
-        The documented limit it enforces (a field of `ManeuverLimits`, or its own name).
-    val : float or tuple
-        Default (for a design variable, the nominal vehicle's value).
-    symbol : str
-        SPEC symbol.
-    nlp_lower, nlp_upper : float, tuple or None
-        Bounds in the standalone trim NLP where they differ from the study's.
-    limit_form : str
-        How the value L of the `ManeuverLimits` field ``limit`` bounds a maneuver quantity
-        (`LIMIT_FORMS`); empty where the bounds are ``lower`` and ``upper``.
-    """
-
-    name: str
-    units: str | None
-    desc: str
-    shape: int = 1
-    ref: float | tuple = 1.0
-    lower: float | tuple | None = None
-    upper: float | tuple | None = None
-    equals: float | None = None
-    applies: frozenset = field(default_factory=frozenset)
-    component: str = ''
-    nlp_ref: float | tuple | None = None
-    elements: tuple = ()
-    limit: str = ''
-    val: float | tuple = 0.0
-    symbol: str = ''
-    nlp_lower: float | tuple | None = None
-    nlp_upper: float | tuple | None = None
-    limit_form: str = ''
-
-    def __post_init__(self):
-        if not set(self.applies) <= set(CONTEXTS):
-            raise ValueError(f'{self.name}: applies {set(self.applies) - set(CONTEXTS)} unknown')
-        if not self.elements:
-            names = (self.name,) if self.shape == 1 else self._numbered()
-            object.__setattr__(self, 'elements', names)
-        if len(self.elements) != self.shape:
-            raise ValueError(f'{self.name}: {len(self.elements)} elements for shape {self.shape}')
-        if not self.limit:
-            object.__setattr__(self, 'limit', self.name)
-        if self.limit_form and self.limit_form not in LIMIT_FORMS:
-            raise ValueError(f'{self.name}: limit_form {self.limit_form!r} not in {LIMIT_FORMS}')
-
-    def _numbered(self):
-        return tuple(f'{self.name}_{k + 1}' for k in range(self.shape))
-
-    @property
-    def scale(self):
-        """The NLP reference magnitude (``nlp_ref``, else ``ref``)."""
-        return self.ref if self.nlp_ref is None else self.nlp_ref
+__all__ = [
+    'CAVITATION_NUMBER',
+    'CASE_BOUNDED',
+    'CONFIGURATIONAL',
+    'CONTEXTS',
+    'CONTROL_QUANTITIES',
+    'CONTROL_UNKNOWNS',
+    'COUPLINGS',
+    'DESIGN',
+    'DESIGN_CONSTRAINTS',
+    'FIXED',
+    'MANEUVER_LIMITS',
+    'MANEUVER_TIME',
+    'MASS',
+    'MASS_PROPERTIES',
+    'POSITION',
+    'RANGE',
+    'STATE_QUANTITIES',
+    'TRIM_OUTPUTS',
+    'TRIM_RESIDUALS',
+    'TRIM_UNKNOWNS',
+    'LEVEL_TRIM',
+    'LIMIT_FORMS',
+    'MANEUVER_PATH',
+    'OPERATIONAL_CONDITIONS',
+    'TRIMS',
+    'TRIM_SOLVE',
+    'TURN_TRIM',
+    'VEHICLE',
+    'Quantity',
+    'applying',
+    'by_name',
+    'element_names',
+    'flat',
+    'lookup',
+    'quantities',
+    'register',
+    'slices',
+    'trim_constraints',
+]
 
 
 def _design(name, symbol, units, desc, val):
@@ -163,10 +118,21 @@ FIXED = (
     _design('fin_chord', 'c_fin', 'm', 'chord (width) of each fin', 0.1),
 )
 
+#: The vehicle mass: a coupling (geometry -> trims, range and maneuver) and, bounded by a case
+#: file, a design constraint.
+MASS = Quantity(
+    'mass',
+    'kg',
+    'vehicle mass m',
+    val=150.0,
+    ref=150.0,
+    applies=frozenset({VEHICLE}),
+    component='geometry',
+)
 #: The couplings of the model graph: geometry -> trims and maneuver (mass properties), cavity
 #: -> trims and maneuver (cavitation number at the design speed).
 MASS_PROPERTIES = (
-    Quantity('mass', 'kg', 'vehicle mass m', val=150.0, component='geometry'),
+    MASS,
     Quantity('x_cm', 'm', 'mass-centre station aft of the nose', val=2.3, component='geometry'),
     Quantity(
         'inertia_axial',
@@ -189,129 +155,9 @@ CAVITATION_NUMBER = Quantity(
 #: Every coupling variable, by the component that computes it.
 COUPLINGS = (*MASS_PROPERTIES, CAVITATION_NUMBER)
 
-_TRIMS = frozenset({LEVEL_TRIM, TURN_TRIM})
-_ALL_TRIMS = frozenset({LEVEL_TRIM, TURN_TRIM, TRIM_SOLVE})
-
-#: The 15 trim unknowns, in trim-vector order. The pitch bound differs by use: +-0.5 rad in the
-#: study (a driver bound that keeps SLSQP's steps near small pitch, where every trim of the
-#: studies lies), +-pi/3 in the standalone trim NLP (a wide box that never binds there).
-TRIM_UNKNOWNS = (
-    Quantity(
-        'attitude',
-        'rad',
-        'roll, pitch (nose up), yaw',
-        shape=3,
-        ref=(1.0, 0.01, 1.0),
-        nlp_ref=(1.0, 1.0, 1.0),
-        lower=(-math.pi / 2, -0.5, -math.pi),
-        upper=(math.pi / 2, 0.5, math.pi),
-        nlp_lower=(-math.pi / 2, -math.pi / 3, -math.pi),
-        nlp_upper=(math.pi / 2, math.pi / 3, math.pi),
-        elements=('roll', 'pitch', 'yaw'),
-        applies=_ALL_TRIMS,
-    ),
-    Quantity(
-        'body_velocity',
-        'm/s',
-        'velocity of the nose in body axes (u, v, w)',
-        shape=3,
-        ref=(100.0, 1.0, 1.0),
-        lower=(1.0, -50.0, -50.0),
-        upper=(400.0, 50.0, 50.0),
-        elements=('u', 'v', 'w'),
-        applies=_ALL_TRIMS,
-    ),
-    Quantity(
-        'body_rates',
-        'rad/s',
-        'angular velocity in body axes (p, q, r)',
-        shape=3,
-        ref=0.1,
-        nlp_ref=1.0,
-        lower=-5.0,
-        upper=5.0,
-        elements=('p', 'q', 'r'),
-        applies=_ALL_TRIMS,
-    ),
-    # control bounds from ControlLimits; the study's thrust stays above 1 kN so that the
-    # Breguet range (1 / thrust) stays finite on any driver step
-    Quantity('thrust', 'N', 'thrust delta_T', ref=1e4, lower=1000.0, applies=_ALL_TRIMS),
-    Quantity(
-        'cavitator_angle',
-        'rad',
-        'cavitator deflection delta_N',
-        ref=0.1,
-        nlp_ref=1.0,
-        applies=_ALL_TRIMS,
-    ),
-    Quantity(
-        'fin_angles',
-        'rad',
-        'fin deflections delta_F1..delta_F4',
-        shape=4,
-        ref=0.01,
-        nlp_ref=1.0,
-        elements=tuple(f'fin_angle_{k}' for k in range(1, 5)),
-        applies=_ALL_TRIMS,
-    ),
-)
-#: The trim unknowns that are controls (bounded by `ControlLimits`).
-CONTROL_UNKNOWNS = ('thrust', 'cavitator_angle', 'fin_angles')
-
-#: The 13 trim residuals (equality constraints = 0), in residual order.
-TRIM_RESIDUALS = tuple(
-    Quantity(
-        name,
-        units,
-        desc,
-        shape=len(elements),
-        ref=ref,
-        nlp_ref=nlp_ref,
-        equals=0.0,
-        elements=elements,
-        applies=_ALL_TRIMS,
-        component='trim',
-    )
-    for name, units, desc, ref, nlp_ref, elements in (
-        (
-            'force_residual',
-            'N',
-            'resultant force in body axes (S1a, steady)',
-            1e3,
-            1e3,
-            ('force_x', 'force_y', 'force_z'),
-        ),
-        (
-            'moment_residual',
-            'N*m',
-            'resultant moment about the nose in body axes (S1b, steady)',
-            1e3,
-            1e3,
-            ('moment_x', 'moment_y', 'moment_z'),
-        ),
-        (
-            'velocity_residual',
-            'm/s',
-            'v^B - R^T v^E (desired)',
-            10.0,
-            100.0,
-            ('velocity_x', 'velocity_y', 'velocity_z'),
-        ),
-        (
-            'rate_residual',
-            'rad/s',
-            'w^B - R^T w^E (desired)',
-            0.1,
-            1.0,
-            ('rate_x', 'rate_y', 'rate_z'),
-        ),
-        ('sideslip', 'm/s', 'body lateral velocity v . b2', 10.0, 100.0, ('sideslip',)),
-    )
-)
-
 #: The configurational constraints S22, S23, S25: functions of a trim or a maneuver state, with
 #: their expressions in `scmdao.trim.constraints.EXPRESSIONS` (same names). A list, read when a
-#: model or an NLP is built, so that `register` reaches every reader.
+#: model, an NLP or a map is built or read, so that `register` reaches every reader.
 CONFIGURATIONAL = [
     Quantity(
         'fin_immersion',
@@ -323,6 +169,7 @@ CONFIGURATIONAL = [
         nlp_ref=0.01,
         applies=frozenset({LEVEL_TRIM, TURN_TRIM, TRIM_SOLVE, MANEUVER_PATH}),
         component='trim',
+        boundary='S23: fin immersion = 0',
     ),
     # the cavity radius does not depend on the attitude: in the study it is constrained once,
     # at the design speed (the cavity component); the trim NLP and the maneuver evaluate it at
@@ -333,8 +180,10 @@ CONFIGURATIONAL = [
         'R_veh - r_c at the afterbody, <= 0 (S22)',
         upper=0.0,
         ref=0.01,
+        val=-0.03,
         applies=frozenset({VEHICLE, TRIM_SOLVE, MANEUVER_PATH}),
         component='cavity',
+        boundary='S22: R_veh = r_c at the afterbody',
     ),
     Quantity(
         'planing_margin',
@@ -345,6 +194,7 @@ CONFIGURATIONAL = [
         applies=frozenset({LEVEL_TRIM, TURN_TRIM, TRIM_SOLVE, MANEUVER_PATH}),
         component='trim',
         limit='planing_depth_ratio',
+        boundary='S25: h_p = 0.3 R_veh',
     ),
 ]
 
@@ -374,8 +224,9 @@ MANEUVER_LIMITS = (
         'band',
         ref=0.01,
     ),
+    # an angle, not the trim residual `sideslip` (a velocity)
     _maneuver_limit(
-        'sideslip',
+        'sideslip_angle',
         'rad',
         'body sideslip at the nose, atan(v / u)',
         'max_incidence',
@@ -395,24 +246,6 @@ MANEUVER_LIMITS = (
     ),
 )
 
-#: Further outputs of the trims (reported, not constrained).
-TRIM_OUTPUTS = (
-    Quantity(
-        'planing_depth',
-        'm',
-        'afterbody immersion h_p',
-        applies=frozenset({LEVEL_TRIM, TURN_TRIM, TRIM_SOLVE}),
-        component='trim',
-    ),
-    Quantity(
-        'turn_rate',
-        'rad/s',
-        'turn rate (g/V) sqrt(n^2 - 1)',
-        applies=_TRIMS,
-        component='trim',
-    ),
-)
-
 #: Constraints on the design alone (geometry outputs). ``fin_root_margin`` is configurational
 #: (imposed when the fin station or a length is free); the others are bounded by the case file,
 #: under the case key of their name.
@@ -427,14 +260,7 @@ DESIGN_CONSTRAINTS = (
         applies=frozenset({VEHICLE}),
         component='geometry',
     ),
-    Quantity(
-        'mass',
-        'kg',
-        'vehicle mass m',
-        ref=150.0,
-        applies=frozenset({VEHICLE}),
-        component='geometry',
-    ),
+    MASS,
     Quantity(
         'cone_length_ratio',
         None,
@@ -442,6 +268,7 @@ DESIGN_CONSTRAINTS = (
         ref=1.0,
         lower=0.0,
         upper=1.0,
+        val=0.3,
         applies=frozenset({VEHICLE}),
         component='geometry',
     ),
@@ -452,6 +279,7 @@ DESIGN_CONSTRAINTS = (
         ref=1.0,
         lower=0.0,
         upper=1.0,
+        val=0.02,
         applies=frozenset({VEHICLE}),
         component='geometry',
     ),
@@ -459,43 +287,82 @@ DESIGN_CONSTRAINTS = (
 #: The design constraints whose bounds a case file gives (``[constraints]`` keys).
 CASE_BOUNDED = ('mass', 'cone_length_ratio', 'aft_length_ratio')
 
-#: The maneuver-time constraint (operational; bound and reference are the case's T_max).
+#: The maneuver-time constraint (operational; bound and reference are the case's T_max; the
+#: maneuver's NLP minimizes T / ``ocp_ref``).
 MANEUVER_TIME = Quantity(
-    'maneuver_time', 's', 'minimum time of the heading change, T_mocp', component='maneuver'
+    'maneuver_time',
+    's',
+    'minimum time of the heading change, T_mocp',
+    val=5.0,
+    ocp_ref=10.0,
+    component='maneuver',
 )
 
+#: The objective: the Breguet range of straight level flight.
+RANGE = Quantity('range', 'm', 'Breguet range D (S21)', val=638.7, component='performance')
 
-def by_name(quantities):
-    """The quantities as a dict name -> `Quantity`, in order."""
-    return {q.name: q for q in quantities}
-
-
-def applying(quantities, context):
-    """The quantities that apply in a context (one of `CONTEXTS`), in order."""
-    return tuple(q for q in quantities if context in q.applies)
+#: Further outputs of the trims (reported, not constrained).
+TRIM_OUTPUTS = reported.TRIM_OUTPUTS
 
 
-def element_names(quantities):
-    """The flat element names of quantities, in order."""
-    return tuple(e for q in quantities for e in q.elements)
+def quantities():
+    """
+    Every registered quantity, each name once, in table order.
+
+    Returns
+    -------
+    tuple of Quantity
+        The design, the couplings, the states and controls, the trims, the constraints (with
+        those `register` added), the maneuver, the range and the reported quantities.
+
+    Raises
+    ------
+    ValueError
+        If two different entries share a name (a table may list the same entry twice).
+    """
+    tables = (
+        DESIGN,
+        FIXED,
+        COUPLINGS,
+        STATE_QUANTITIES,
+        CONTROL_QUANTITIES,
+        TRIM_RESIDUALS,
+        CONFIGURATIONAL,
+        MANEUVER_LIMITS,
+        DESIGN_CONSTRAINTS,
+        (MANEUVER_TIME, RANGE),
+        reported.QUANTITIES,
+    )
+    out = {}
+    for q in (q for table in tables for q in table):
+        if out.setdefault(q.name, q) is not q:
+            raise ValueError(f'{q.name!r} is registered twice: {out[q.name]} and {q}')
+    return tuple(out.values())
 
 
-def slices(quantities):
-    """Name -> slice of each quantity in the flat vector of the quantities, in order."""
-    out, start = {}, 0
-    for q in quantities:
-        out[q.name] = slice(start, start + q.shape)
-        start += q.shape
-    return out
+def lookup(name):
+    """
+    The registered quantity of a name.
 
+    Parameters
+    ----------
+    name : str
+        Its name.
 
-def flat(quantities, attribute):
-    """An attribute (scalar or per-element tuple) of quantities as one flat list."""
-    out = []
-    for q in quantities:
-        v = getattr(q, attribute)
-        out += list(v) if isinstance(v, tuple) else [v] * q.shape
-    return out
+    Returns
+    -------
+    Quantity
+        The entry.
+
+    Raises
+    ------
+    KeyError
+        If no quantity of that name is registered.
+    """
+    found = by_name(quantities())
+    if name not in found:
+        raise KeyError(f'{name!r} is not a registered quantity (scmdao.config.registry)')
+    return found[name]
 
 
 def trim_constraints(group):
@@ -524,6 +391,8 @@ def register(quantity):
         raise ValueError(f'a configurational constraint {quantity.name!r} exists already')
     if quantity.name in by_name(MANEUVER_LIMITS):
         raise ValueError(f'{quantity.name!r} is a path limit of the maneuver already')
+    if quantity.name in by_name(quantities()):
+        raise ValueError(f'{quantity.name!r} is a registered quantity already')
     CONFIGURATIONAL.append(quantity)
 
     def remove():

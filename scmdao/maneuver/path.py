@@ -2,10 +2,10 @@
 The path constraints of the maneuver: one table of what they are, their units, scale and bounds.
 
 Each constraint is evaluated on a state y (the 12 states) as a physical quantity; the NLP row is
-that value divided by its reference ``ref``, and its bounds are the physical bounds divided by the
-same ``ref``. Rows and bounds are therefore scaled in this one place, and the limits in force are
-exactly the limits of `ManeuverLimits` (tests/maneuver/test_maneuver_limits.py shows each active
-at its documented value).
+that value divided by its reference ``ref`` (the registry's ``ocp_ref``), and its bounds are
+the physical bounds divided by the same ``ref``. Rows and bounds are therefore scaled in this
+one place, and the limits in force are exactly the limits of `ManeuverLimits`
+(tests/maneuver/test_maneuver_limits.py shows each active at its documented value).
 """
 
 from dataclasses import dataclass
@@ -66,8 +66,8 @@ def path_constraints(limits):
     Returns
     -------
     tuple of PathConstraint
-        Four fin immersions, cavity clearance, planing margin, body incidence, sideslip, the
-        relative speed change and the (squared) rotation of the body axis over the cavity
+        Four fin immersions, cavity clearance, planing margin, body incidence, sideslip angle,
+        the relative speed change and the (squared) rotation of the body axis over the cavity
         memory time of the afterbody.
     """
     # the configurational constraints of the registry that apply along the path, then the
@@ -76,19 +76,19 @@ def path_constraints(limits):
         PathConstraint(
             element,
             q.units,
-            q.scale,
+            q.ocp_scale,
             -np.inf if q.lower is None else q.lower,
             np.inf if q.upper is None else q.upper,
-            q.desc if q.shape == 1 else f'{q.desc}, entry {k + 1}',
+            desc,
             q.limit,
         )
         for q in registry.applying(registry.CONFIGURATIONAL, registry.MANEUVER_PATH)
-        for k, element in enumerate(q.elements)
+        for element, desc in zip(q.elements, q.element_desc)
     ]
     for q in registry.applying(registry.MANEUVER_LIMITS, registry.MANEUVER_PATH):
         bound = getattr(limits, q.limit)
         if q.limit_form == 'band':
-            ref, lower, upper = q.scale, -bound, bound
+            ref, lower, upper = q.ocp_scale, -bound, bound
         elif q.limit_form == 'square':
             ref, lower, upper = bound**2, -np.inf, bound**2
         else:
@@ -142,7 +142,7 @@ def path_values(vehicle, state, speed, limits):
 #: tau_a_sq (s^2) and the design speed (m/s).
 EXPRESSIONS = {
     'incidence': lambda s: bk.atan2(s['w'], s['u']),
-    'sideslip': lambda s: bk.atan2(s['v'], s['u']),
+    'sideslip_angle': lambda s: bk.atan2(s['v'], s['u']),
     'speed_change': lambda s: (
         bk.sqrt(s['u'] * s['u'] + s['v'] * s['v'] + s['w'] * s['w']) / s['speed'] - 1.0
     ),

@@ -88,7 +88,7 @@ def test_limit_binds_at_its_documented_value(name):
 def test_reported_margins_use_the_limits_in_force():
     limits, design, env = BINDING['max_incidence']
     r, _ = _solve(limits, design, env)
-    inc = np.concatenate([r.margins['incidence'], r.margins['sideslip']])
+    inc = np.concatenate([r.margins['incidence'], r.margins['sideslip_angle']])
     assert np.abs(inc).max() == pytest.approx(limits.max_incidence, rel=1e-6)
     assert np.abs(r.margins['speed_change']).max() <= limits.speed_band + 1e-9
     # the planing margin is h_p - ratio * R_veh, as documented
@@ -107,7 +107,7 @@ def test_path_rows_and_bounds_scaled_together():
     for i, c in enumerate(rows):
         assert np.isclose(nlp._lbg[k + i] * c.ref, c.lower, rtol=1e-12, atol=0.0)
         assert np.isclose(nlp._ubg[k + i] * c.ref, c.upper, rtol=1e-12, atol=0.0)
-    assert {c.name for c in rows} >= {'incidence', 'sideslip', 'speed_change'}
+    assert {c.name for c in rows} >= {'incidence', 'sideslip_angle', 'speed_change'}
     inc = [c for c in rows if c.name == 'incidence'][0]
     assert inc.upper == LIM.max_incidence
 
@@ -125,7 +125,7 @@ def test_the_maneuver_limits_come_from_the_registry():
     own = registry.MANEUVER_LIMITS
     assert [q.name for q in own] == list(EXPRESSIONS) == list(rows)[-len(own) :]
     assert (rows['incidence'].lower, rows['incidence'].upper) == (-0.02, 0.02)
-    assert (rows['sideslip'].lower, rows['sideslip'].upper) == (-0.02, 0.02)
+    assert (rows['sideslip_angle'].lower, rows['sideslip_angle'].upper) == (-0.02, 0.02)
     assert (rows['speed_change'].lower, rows['speed_change'].upper) == (-0.07, 0.07)
     m = rows['memory_rotation_squared']
     assert (m.lower, m.upper, m.ref) == (-np.inf, 0.004**2, 0.004**2)
