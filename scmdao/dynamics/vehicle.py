@@ -9,7 +9,13 @@ from scmdao.cavity.cavity import cavitation_number
 from scmdao.config.environment import DEFAULT_ENVIRONMENT, Environment
 from scmdao.config.model_options import DEFAULT_OPTIONS, FIN_WEDGE_HALF_ANGLE, ModelOptions
 from scmdao.core.errors import InputTypeError, shown
-from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS, Design, make_design
+from scmdao.geometry.design import (
+    DESIGN_VARIABLES,
+    FIXED_PARAMETERS,
+    BodyStations,
+    Design,
+    make_design,
+)
 from scmdao.geometry.mass import mass_moments
 
 __all__ = [
@@ -21,7 +27,7 @@ __all__ = [
 ]
 
 
-class Vehicle:
+class Vehicle(BodyStations):
     """
     Everything the loads and equations of motion need about one vehicle.
 
@@ -49,6 +55,8 @@ class Vehicle:
         Modelling options.
     mass, x_cm, inertia_axial, inertia_transverse : float or expression
         Mass properties about the nose.
+    fuselage_length, afterbody_x : float or expression
+        Stations of the body (`BodyStations`).
     """
 
     def __init__(
@@ -99,16 +107,6 @@ class Vehicle:
         if self.cavitation_number is None:
             return cavitation_number(speed, self.env)
         return self.cavitation_number * (self.speed / speed) ** 2
-
-    @property
-    def fuselage_length(self):
-        """L_veh - L_cone - L_aft (m)."""
-        return self.length - self.cone_length - self.aft_length
-
-    @property
-    def afterbody_x(self):
-        """Station of the afterbody (aft end of the fuselage) (m)."""
-        return self.length - self.aft_length
 
 
 def vehicle_from_design(design=None, env=DEFAULT_ENVIRONMENT, opts=DEFAULT_OPTIONS):

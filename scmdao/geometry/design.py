@@ -51,8 +51,37 @@ def nominal_design():
     return OrderedDict((k, _NOMINAL[k]) for k in (*DESIGN_VARIABLES, *FIXED_PARAMETERS))
 
 
+def fuselage_length(length, cone_length, aft_length):
+    """Length of the cylindrical fuselage, ``L_veh - L_cone - L_aft`` (m; floats or CasADi)."""
+    return length - cone_length - aft_length
+
+
+def afterbody_x(length, aft_length):
+    """Station of the afterbody (aft end of the fuselage, radius R_veh), aft of the nose (m)."""
+    return length - aft_length
+
+
+class BodyStations:
+    """
+    The stations of a body with ``length``, ``cone_length`` and ``aft_length`` attributes.
+
+    The one definition of `fuselage_length` and `afterbody_x` as properties, for a `Design`
+    and for a `scmdao.dynamics.vehicle.Vehicle` (whose lengths may be CasADi symbols).
+    """
+
+    @property
+    def fuselage_length(self):
+        """Length of the cylindrical fuselage, ``L_veh - L_cone - L_aft`` (m)."""
+        return fuselage_length(self.length, self.cone_length, self.aft_length)
+
+    @property
+    def afterbody_x(self):
+        """Station of the afterbody (aft end of the fuselage, radius R_veh), aft of the nose (m)."""
+        return afterbody_x(self.length, self.aft_length)
+
+
 @dataclass(frozen=True)
-class Design:
+class Design(BodyStations):
     """
     A validated vehicle design, all lengths in m and speed in m/s.
 
@@ -75,16 +104,6 @@ class Design:
     nose_radius: float
     aft_radius: float
     fin_chord: float
-
-    @property
-    def fuselage_length(self):
-        """Length of the cylindrical fuselage, ``L_veh - L_cone - L_aft`` (m)."""
-        return self.length - self.cone_length - self.aft_length
-
-    @property
-    def afterbody_x(self):
-        """Station of the afterbody (aft end of the fuselage, radius R_veh), aft of the nose (m)."""
-        return self.length - self.aft_length
 
     def as_dict(self):
         """Return the design as an ordered mapping name -> value."""

@@ -13,7 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scmdao.geometry.design import NOMINAL_MASS, Design, make_design, nominal_design
+from scmdao.geometry.design import (
+    NOMINAL_MASS,
+    Design,
+    fuselage_length,
+    make_design,
+    nominal_design,
+)
 
 # Three-point Gauss-Legendre rule on [0, 1]: exact for polynomials up to degree 5, and every
 # integrand below (r^2, x r^2, r^4, x^2 r^2 with r linear in x) has degree <= 4.
@@ -56,7 +62,7 @@ def body_integrals(cone_length, length, aft_length, radius, nose_radius, aft_rad
         (axial inertia per unit density, m^5); the integral of (x^2 + r^2/4) dV (inertia per unit
         density about a transverse axis through the nose, m^5).
     """
-    fus = length - cone_length - aft_length
+    fus = fuselage_length(length, cone_length, aft_length)
     segs = (
         (0.0, cone_length, nose_radius, radius),
         (cone_length, fus, radius, radius),
