@@ -1,11 +1,20 @@
 """OpenMDAO component: cavitation number and steady cavity at the fins and the afterbody."""
 
 from scmdao.cavity import cavity as cav
+from scmdao.config import registry
 from scmdao.config.options import declare_environment
+from scmdao.config.reported import CAVITY_OUTPUTS as _CAVITY
+from scmdao.config.variables import add_registered_input, add_registered_output
 from scmdao.core.casadi_component import CasadiExplicitComponent
-from scmdao.geometry.design import nominal_design
 
-_NOM = nominal_design()
+#: Inputs of the cavity component (registered names).
+CAVITY_INPUTS = ('cavitator_diameter', 'speed', 'fin_root_x', 'afterbody_x', 'radius')
+#: Outputs of the cavity component (registered names): sigma, the cavity, S22.
+CAVITY_OUTPUTS = (
+    registry.CAVITATION_NUMBER.name,
+    *(q.name for q in _CAVITY),
+    'cavity_clearance',
+)
 
 
 class Cavity(CasadiExplicitComponent):
@@ -23,29 +32,10 @@ class Cavity(CasadiExplicitComponent):
 
     def setup(self):
         """Declare inputs and outputs."""
-        self.add_input(
-            'cavitator_diameter',
-            val=_NOM['cavitator_diameter'],
-            units='m',
-            desc='cavitator diameter d_c',
-        )
-        self.add_input('speed', val=_NOM['speed'], units='m/s', desc='speed of level flight V')
-        self.add_input('fin_root_x', val=_NOM['fin_root_x'], units='m', desc='fin station x_fin')
-        self.add_input('afterbody_x', val=3.92, units='m', desc='afterbody station')
-        self.add_input('radius', val=_NOM['radius'], units='m', desc='fuselage radius R_veh')
-        self.add_output('cavitation_number', val=0.03, desc='sigma (S4)')
-        self.add_output('cavitator_drag_coefficient', val=0.84, desc='C_d(sigma, 0) (S5)')
-        self.add_output('cavity_max_radius', val=0.2, units='m', desc='r_max (S8)')
-        self.add_output('cavity_half_length', val=2.0, units='m', desc='L_k = V t_max')
-        self.add_output(
-            'cavity_radius_fin', val=0.13, units='m', desc='cavity radius at the fin station'
-        )
-        self.add_output(
-            'cavity_radius_afterbody', val=0.13, units='m', desc='cavity radius at the afterbody'
-        )
-        self.add_output(
-            'cavity_clearance', val=-0.03, units='m', desc='R_veh - r_c(afterbody), <= 0 (S22)'
-        )
+        for name in CAVITY_INPUTS:
+            add_registered_input(self, name)
+        for name in CAVITY_OUTPUTS:
+            add_registered_output(self, name)
 
     def casadi_outputs(self, i):
         """Cavity expressions."""

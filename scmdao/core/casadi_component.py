@@ -1,8 +1,9 @@
 """
 An OpenMDAO explicit component whose outputs and exact, sparse partials come from CasADi.
 
-A subclass declares its variables with `add_input` / `add_output` as usual in ``setup`` and
-implements `casadi_outputs`, which receives a dict of CasADi symbols (one per input, shaped as
+A subclass declares its variables in ``setup`` (from the registry, with
+`scmdao.config.variables.add_registered_input` / ``add_registered_output``) and implements
+`casadi_outputs`, which receives a dict of CasADi symbols (one per input, shaped as
 the input) and returns a dict of CasADi expressions (one per output). The component builds one
 CasADi function for the values and one for the sparse Jacobian, declares exactly the nonzero
 partials (``rows``/``cols``) in ``setup_partials``, and fills them in ``compute_partials``. The

@@ -1,21 +1,29 @@
 """OpenMDAO component: geometry and mass properties of the vehicle (SPEC section 1)."""
 
+from scmdao.config import registry
+from scmdao.config.variables import add_registered_input, add_registered_output
 from scmdao.core.casadi_component import CasadiExplicitComponent
-from scmdao.geometry.design import nominal_design
+from scmdao.geometry.design import afterbody_x, fuselage_length
 from scmdao.geometry.mass import DENSITY, mass_moments
 
-_NOM = nominal_design()
-
-#: Inputs of the geometry component: name -> description (all in m).
-GEOMETRY_INPUTS = {
-    'length': 'overall vehicle length L_veh',
-    'cone_length': 'nose cone length L_cone',
-    'aft_length': 'aft tube length L_aft',
-    'radius': 'fuselage radius R_veh',
-    'nose_radius': 'nose radius R_nose',
-    'aft_radius': 'aft tube radius R_aft',
-    'fin_root_x': 'fin root station x_fin, aft of the nose',
-}
+#: Inputs of the geometry component (registered names).
+GEOMETRY_INPUTS = (
+    'length',
+    'cone_length',
+    'aft_length',
+    'radius',
+    'nose_radius',
+    'aft_radius',
+    'fin_root_x',
+)
+#: Outputs of the geometry component (registered names): the mass properties, the stations and
+#: the design constraints.
+GEOMETRY_OUTPUTS = (
+    *(q.name for q in registry.MASS_PROPERTIES),
+    'fuselage_length',
+    'afterbody_x',
+    *(q.name for q in registry.DESIGN_CONSTRAINTS if q.name != registry.MASS.name),
+)
 
 
 class GeometryMass(CasadiExplicitComponent):
@@ -35,39 +43,10 @@ class GeometryMass(CasadiExplicitComponent):
 
     def setup(self):
         """Declare inputs and outputs."""
-        for name, desc in GEOMETRY_INPUTS.items():
-            self.add_input(name, val=_NOM[name], units='m', desc=desc)
-        self.add_output('mass', val=150.0, units='kg', desc='vehicle mass m')
-        self.add_output('x_cm', val=2.3, units='m', desc='mass-centre station aft of the nose')
-        self.add_output(
-            'inertia_axial',
-            val=1.0,
-            units='kg*m**2',
-            desc='moment of inertia about the vehicle axis',
-        )
-        self.add_output(
-            'inertia_transverse',
-            val=900.0,
-            units='kg*m**2',
-            desc='moment of inertia about a transverse axis through the nose',
-        )
-        self.add_output(
-            'fuselage_length',
-            val=2.7,
-            units='m',
-            desc='cylindrical fuselage length L_veh - L_cone - L_aft',
-        )
-        self.add_output(
-            'afterbody_x', val=3.9, units='m', desc='afterbody (planing) station L_veh - L_aft'
-        )
-        self.add_output(
-            'fin_root_margin',
-            shape=2,
-            units='m',
-            desc='x_fin - L_cone and L_cone + L_fuselage - x_fin, both >= 0',
-        )
-        self.add_output('cone_length_ratio', val=0.3, desc='L_cone / L_veh')
-        self.add_output('aft_length_ratio', val=0.02, desc='L_aft / L_veh')
+        for name in GEOMETRY_INPUTS:
+            add_registered_input(self, name)
+        for name in GEOMETRY_OUTPUTS:
+            add_registered_output(self, name)
 
     def casadi_outputs(self, i):
         """Geometry and mass expressions."""
@@ -82,14 +61,14 @@ class GeometryMass(CasadiExplicitComponent):
             i['aft_radius'],
             density=self.options['density'],
         )
-        fus = i['length'] - i['cone_length'] - i['aft_length']
+        fus = fuselage_length(i['length'], i['cone_length'], i['aft_length'])
         return {
             'mass': m,
             'x_cm': xcm,
             'inertia_axial': iax,
             'inertia_transverse': itr,
             'fuselage_length': fus,
-            'afterbody_x': i['length'] - i['aft_length'],
+            'afterbody_x': afterbody_x(i['length'], i['aft_length']),
             'fin_root_margin': ca.vertcat(
                 i['fin_root_x'] - i['cone_length'], i['cone_length'] + fus - i['fin_root_x']
             ),

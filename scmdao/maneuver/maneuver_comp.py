@@ -26,13 +26,16 @@ import openmdao.api as om
 
 from scmdao.config import registry
 from scmdao.config.options import declare_environment, declare_model_options
-from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
+from scmdao.config.reported import DIAGNOSTICS as _DIAGNOSTICS
+from scmdao.config.variables import add_registered_input, add_registered_output
+from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 from scmdao.maneuver.transcription import ManeuverError
 from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch, declare_couplings
 
-_NOM = nominal_design()
+#: The maneuver's diagnostics (outputs besides the maneuver time).
+DIAGNOSTICS = tuple(q for q in _DIAGNOSTICS if q.component == 'maneuver')
 #: How many recent solves the component keeps, to answer a design it has just solved again:
 #: enough for a central difference over the 8 design variables and its base point (17).
 RECENT = 20
@@ -112,36 +115,20 @@ class Maneuver(om.ExplicitComponent):
 
     def setup(self):
         """Declare inputs and outputs."""
-        for n, (units, desc) in _INPUTS.items():
-            self.add_input(n, val=_NOM[n], units=units, desc=desc)
+        for n in _INPUTS:
+            add_registered_input(self, n)
         add_coupling_inputs(self)
         if self.options['level_trim_guess']:
             for q in registry.TRIM_UNKNOWNS:
-                self.add_input(
-                    f'level_{q.name}',
-                    val=np.zeros(q.shape),
-                    units=q.units,
+                add_registered_input(
+                    self,
+                    q.name,
+                    prefix='level_',
                     desc=f"{q.desc} of the study's level trim: a start of the maneuver's own "
                     'level trim (no derivative: the trim it reaches is a function of the design)',
                 )
-        self.add_output(
-            'maneuver_time', val=5.0, units='s', desc='minimum time of the heading change, T_mocp'
-        )
-        self.add_output('maneuver_iterations', val=0.0, desc='IPOPT iterations of the last solve')
-        self.add_output(
-            'maneuver_status',
-            val=0.0,
-            desc='0: Solve_Succeeded, 1: Solved_To_Acceptable_Level (failures raise)',
-        )
-        self.add_output(
-            'maneuver_solve_time', val=0.0, units='s', desc='wall time of the last solve'
-        )
-        self.add_output(
-            'maneuver_min_margin',
-            val=0.0,
-            units='m',
-            desc='worst path-constraint margin along the maneuver (>= 0)',
-        )
+        for n in (registry.MANEUVER_TIME.name, *(q.name for q in DIAGNOSTICS)):
+            add_registered_output(self, n)
 
     def setup_partials(self):
         """Declare the partials of the maneuver time (from -lam_p)."""

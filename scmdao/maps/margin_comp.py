@@ -3,6 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
+from scmdao.config.variables import add_registered_input, add_registered_output
+
 
 class ManeuverMargin(om.ExplicitComponent):
     """
@@ -19,11 +21,9 @@ class ManeuverMargin(om.ExplicitComponent):
     def setup(self):
         """Declare inputs and outputs."""
         k = self.options['n_limits']
-        self.add_input('maneuver_time', val=5.0, units='s', desc='minimum maneuver time T_mocp')
-        self.add_input('max_time', val=np.full(k, 5.0), units='s', desc='limits T_max')
-        self.add_output(
-            'maneuver_margin', val=np.zeros(k), units='s', desc='T_max - T_mocp for each limit'
-        )
+        add_registered_input(self, 'maneuver_time')
+        add_registered_input(self, 'max_time', val=np.full(k, 5.0))
+        add_registered_output(self, 'maneuver_margin', val=np.zeros(k))
 
     def setup_partials(self):
         """Declare the constant sparse partials."""

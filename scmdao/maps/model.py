@@ -14,7 +14,9 @@ values.
 import numpy as np
 import openmdao.api as om
 
+from scmdao.config import registry
 from scmdao.config.model_options import DEFAULT_OPTIONS
+from scmdao.config.variables import add_registered_output
 from scmdao.core.errors import InputError
 from scmdao.core.parallel import check_procs_per_model, setup_problem
 from scmdao.core.recording import add_recorders, problem_options
@@ -26,6 +28,8 @@ from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.problem.model import DEFAULT_HEADING_CHANGE, build_model
 
 __all__ = ['DEFAULT_HEADING_CHANGE', 'MapError', 'build_map_problem', 'map_grid', 'map_samples']
+
+_MAX_TIME = registry.lookup('max_time')
 
 
 class MapError(InputError):
@@ -178,10 +182,8 @@ def build_map_problem(
     model = prob.model
     # the grid's size, recorded with every point: a reader can tell an incomplete map
     grid = model.add_subsystem('grid', om.IndepVarComp(), promotes=['*'])
-    grid.add_output(
-        'grid_shape',
-        val=[float(np.size(x_values)), float(np.size(y_values))],
-        desc='number of grid values of the two map variables (nx, ny)',
+    add_registered_output(
+        grid, 'grid_shape', val=[float(np.size(x_values)), float(np.size(y_values))]
     )
     maneuver = {'heading_change_deg': man.get('heading_change_deg', DEFAULT_HEADING_CHANGE)}
     maneuver['intervals'] = man.get('intervals', DEFAULT_INTERVALS)
@@ -201,7 +203,7 @@ def build_map_problem(
     )
     for n, (units, _) in DESIGN_INPUTS.items():
         model.set_input_defaults(n, val=case.design[n], units=units)
-    model.set_input_defaults('max_time', val=np.array(max_times), units='s')
+    model.set_input_defaults('max_time', val=np.array(max_times), units=_MAX_TIME.units)
 
     samples = map_samples(x_name, x_values, y_name, y_values)
     if sample_numbers is not None:

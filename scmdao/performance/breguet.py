@@ -3,7 +3,11 @@
 import numpy as np
 import openmdao.api as om
 
+from scmdao.config import registry
 from scmdao.config.model_options import BREGUET_A0
+from scmdao.config.variables import add_registered_input, add_registered_output
+
+_THRUST = registry.lookup('thrust')
 
 __all__ = ['BREGUET_A0', 'BreguetRange', 'breguet_range']
 
@@ -45,10 +49,11 @@ class BreguetRange(om.ExplicitComponent):
 
     def setup(self):
         """Declare inputs and outputs."""
-        self.add_input('speed', val=78.0, units='m/s', desc='speed of level flight V')
-        self.add_input('mass', val=150.0, units='kg', desc='vehicle mass m')
-        self.add_input('thrust', val=18317.6, units='N', desc='level-trim thrust delta_T')
-        self.add_output('range', val=638.7, units='m', desc='Breguet range D (S21)')
+        add_registered_input(self, 'speed')
+        add_registered_input(self, 'mass')
+        # the nominal level-trim thrust: a finite range before the input is connected
+        add_registered_input(self, 'thrust', val=18317.6, desc=f'{_THRUST.desc}, of the level trim')
+        add_registered_output(self, registry.RANGE.name)
 
     def setup_partials(self):
         """Declare partials."""

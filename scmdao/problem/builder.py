@@ -14,6 +14,7 @@ import openmdao.api as om
 from scmdao.config import registry
 from scmdao.config.limits import DEFAULT_LIMITS
 from scmdao.config.model_options import DEFAULT_OPTIONS
+from scmdao.config.variables import add_registered_output
 from scmdao.core.parallel import setup_problem, world_comm
 from scmdao.core.recording import add_recorders, problem_options
 from scmdao.drivers.global_search import GlobalSearchDriver
@@ -187,8 +188,8 @@ def build_problem(
     prob = om.Problem(name=name or case.name, **problem_options(reports))
     model = prob.model
     ivc = model.add_subsystem('design', om.IndepVarComp(), promotes=['*'])
-    for n, (units, desc) in DESIGN_INPUTS.items():
-        ivc.add_output(n, val=case.design[n], units=units, desc=desc)
+    for n in DESIGN_INPUTS:
+        add_registered_output(ivc, n, val=case.design[n])
     conditions = build_model(model, case, model_options=model_options, maneuver=case.maneuver)
 
     for n, (lo, hi) in case.bounds.items():

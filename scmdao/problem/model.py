@@ -14,7 +14,6 @@ coupling variables of `scmdao.config.registry.COUPLINGS` (``mass``, ``x_cm``, ``
 trims and the maneuver and chains their partials.
 """
 
-import numpy as np
 import openmdao.api as om
 
 from scmdao.cavity.cavity_comp import Cavity
@@ -22,6 +21,7 @@ from scmdao.config import registry
 from scmdao.config.limits import DEFAULT_LIMITS
 from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.config.options import declare_environment, declare_load_factor, declare_model_options
+from scmdao.config.variables import add_registered_output
 from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver
@@ -49,7 +49,7 @@ class TrimGroup(om.Group):
         """Add the unknowns and the residual component."""
         ivc = self.add_subsystem('unknowns', om.IndepVarComp(), promotes=['*'])
         for q in registry.TRIM_UNKNOWNS:
-            ivc.add_output(q.name, val=np.zeros(q.shape), units=q.units, desc=q.desc)
+            add_registered_output(ivc, q.name)
         self.add_subsystem(
             'trim',
             Trim(

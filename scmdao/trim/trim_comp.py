@@ -1,7 +1,6 @@
 """OpenMDAO component: trim residuals and configurational constraints (SPEC sections 6, 8)."""
 
 import casadi as ca
-import numpy as np
 
 from scmdao.config import registry
 from scmdao.config.options import (
@@ -9,13 +8,13 @@ from scmdao.config.options import (
     declare_load_factor,
     declare_model_options,
 )
+from scmdao.config.variables import add_registered_input, add_registered_output
 from scmdao.core.casadi_component import CasadiExplicitComponent
 from scmdao.dynamics.vehicle import Vehicle
-from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
+from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.trim.constraints import configuration_constraints
 from scmdao.trim.residuals import trim_residuals, turn_rate
 
-_NOM = nominal_design()
 _GEOMETRY = [n for n in DESIGN_INPUTS if n != 'speed']
 
 #: Trim unknowns as component inputs: name -> (shape, units, description).
@@ -50,17 +49,13 @@ class Trim(CasadiExplicitComponent):
 
     def setup(self):
         """Declare inputs and outputs."""
-        for n in _GEOMETRY:
-            units, desc = DESIGN_INPUTS[n]
-            self.add_input(n, val=_NOM[n], units=units, desc=desc)
-        for q in registry.COUPLINGS:
-            self.add_input(q.name, val=q.val, units=q.units, desc=q.desc)
-        self.add_input('speed', val=_NOM['speed'], units='m/s', desc='flight speed V')
+        for n in (*_GEOMETRY, *(q.name for q in registry.COUPLINGS), 'speed'):
+            add_registered_input(self, n)
         for q in registry.TRIM_UNKNOWNS:
-            self.add_input(q.name, val=np.zeros(q.shape), units=q.units, desc=q.desc)
+            add_registered_input(self, q.name)
         self._outputs_meta = trim_outputs()
         for q in self._outputs_meta:
-            self.add_output(q.name, shape=q.shape, units=q.units, desc=q.desc)
+            add_registered_output(self, q.name)
 
     def casadi_outputs(self, i):
         """Trim residual and constraint expressions."""
