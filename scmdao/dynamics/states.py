@@ -1,5 +1,9 @@
 """
-State and control vectors: defined once, with names, units and index maps.
+State and control vectors: names, units and index maps, laid out from the registry.
+
+The states are `scmdao.config.registry.STATE_QUANTITIES` (position, attitude, body velocity,
+body rates) and the controls `registry.CONTROL_QUANTITIES` (thrust, cavitator and fin
+deflections), element by element; their units, descriptions and scales are the registry's.
 
 Frames: E is inertial with i3 up (gravity -g i3); B is the body frame with b1 along the axis from
 tail to nose, b2 to port and b3 up. ``R`` maps body to earth components, a^E = R a^B, with
@@ -9,35 +13,19 @@ seen from above), roll positive starboard-side down.
 
 from collections import OrderedDict
 
-#: name -> (units, description), in state-vector order.
-STATES = OrderedDict(
-    [
-        ('x', ('m', 'position of the nose along i1 (earth)')),
-        ('y', ('m', 'position of the nose along i2 (earth)')),
-        ('z', ('m', 'position of the nose along i3 (up) relative to the running depth')),
-        ('roll', ('rad', 'roll angle phi')),
-        ('pitch', ('rad', 'pitch angle theta, nose up positive')),
-        ('yaw', ('rad', 'heading angle psi, positive to port')),
-        ('u', ('m/s', 'velocity of the nose along b1 (body)')),
-        ('v', ('m/s', 'velocity of the nose along b2 (body)')),
-        ('w', ('m/s', 'velocity of the nose along b3 (body)')),
-        ('p', ('rad/s', 'angular velocity about b1 (body)')),
-        ('q', ('rad/s', 'angular velocity about b2 (body)')),
-        ('r', ('rad/s', 'angular velocity about b3 (body)')),
-    ]
-)
+from scmdao.config import registry
 
+
+def _elements(quantities):
+    return OrderedDict(
+        (e, (q.units, d)) for q in quantities for e, d in zip(q.elements, q.element_desc)
+    )
+
+
+#: name -> (units, description), in state-vector order.
+STATES = _elements(registry.STATE_QUANTITIES)
 #: name -> (units, description), in control-vector order.
-CONTROLS = OrderedDict(
-    [
-        ('thrust', ('N', 'thrust delta_T along b1, applied on the axis at the tail')),
-        ('cavitator_angle', ('rad', 'cavitator deflection delta_N (pitch plane)')),
-        ('fin_angle_1', ('rad', 'deflection delta_F1 of fin 1 (top)')),
-        ('fin_angle_2', ('rad', 'deflection delta_F2 of fin 2 (starboard)')),
-        ('fin_angle_3', ('rad', 'deflection delta_F3 of fin 3 (bottom)')),
-        ('fin_angle_4', ('rad', 'deflection delta_F4 of fin 4 (port)')),
-    ]
-)
+CONTROLS = _elements(registry.CONTROL_QUANTITIES)
 
 STATE_NAMES = tuple(STATES)
 CONTROL_NAMES = tuple(CONTROLS)
@@ -46,8 +34,9 @@ CONTROL_INDEX = {n: i for i, n in enumerate(CONTROL_NAMES)}
 N_STATES = len(STATE_NAMES)
 N_CONTROLS = len(CONTROL_NAMES)
 
+_SLICES = registry.slices(registry.STATE_QUANTITIES)
 #: Slices of the state vector.
-POSITION = slice(0, 3)
-ATTITUDE = slice(3, 6)
-VELOCITY = slice(6, 9)
-RATES = slice(9, 12)
+POSITION = _SLICES[registry.POSITION.name]
+ATTITUDE = _SLICES['attitude']
+VELOCITY = _SLICES['body_velocity']
+RATES = _SLICES['body_rates']

@@ -7,25 +7,25 @@ either a bound of the decision vector (`bounds`) or a group of path rows (`path`
 
 import numpy as np
 
+from scmdao.dynamics.states import CONTROLS, STATES
 from scmdao.maneuver.scaling import CONTROL_SCALE, STATE_SCALE
 
 #: The bounds of the decision vector that enforce a documented limit: limit name ->
 #: (``'control'`` for a field of `ControlLimits` or ``'state'`` for one of `ManeuverLimits`,
-#: the quantities it bounds, units, the nodes or entries where it is a limit).
+#: the quantities it bounds, the nodes or entries where it is a limit); the units are theirs.
 BOUND_LIMITS = {
-    'thrust_max': ('control', ('thrust',), 'N', slice(None)),
-    'cavitator_angle_max': ('control', ('cavitator_angle',), 'rad', slice(None)),
+    'thrust_max': ('control', ('thrust',), slice(None)),
+    'cavitator_angle_max': ('control', ('cavitator_angle',), slice(None)),
     'fin_angle_max': (
         'control',
         ('fin_angle_1', 'fin_angle_2', 'fin_angle_3', 'fin_angle_4'),
-        'rad',
         slice(None),
     ),
-    'depth_excursion': ('state', ('z',), 'm', slice(None)),
+    'depth_excursion': ('state', ('z',), slice(None)),
     # the roll is fixed at both ends: the limit holds at the interior nodes
-    'max_roll': ('state', ('roll',), 'rad', slice(1, -1)),
-    'max_roll_rate': ('state', ('p',), 'rad/s', slice(None)),
-    'max_turn_rate': ('state', ('q', 'r'), 'rad/s', slice(None)),
+    'max_roll': ('state', ('roll',), slice(1, -1)),
+    'max_roll_rate': ('state', ('p',), slice(None)),
+    'max_turn_rate': ('state', ('q', 'r'), slice(None)),
 }
 
 
@@ -68,8 +68,9 @@ def limit_activity(layout, limits, constraints, path_rows, result):
     x = result.vector
     lam_x, lam_g = result.multipliers
     out = {}
-    for name, (kind, names, units, nodes) in BOUND_LIMITS.items():
+    for name, (kind, names, nodes) in BOUND_LIMITS.items():
         value = getattr(limits.controls if kind == 'control' else limits, name)
+        units = (CONTROLS if kind == 'control' else STATES)[names[0]][0]
         rows, scale = _bound_entries(layout, kind, names, nodes)
         v = np.abs(x[rows] * scale)
         k = int(np.argmax(v))

@@ -4,9 +4,9 @@ Scaling of the maneuver NLP and the layout of its decision vector.
 The decision vector x of the transcription holds, in this order, the states at the N + 1 nodes
 (node after node), the controls of the N intervals (interval after interval), the controls of
 the start trim and of the end trim, and the final time T. Each entry is its physical value
-divided by the reference scale of its quantity below, so that the entries IPOPT sees are of
-order one. `DecisionLayout` is that layout: where each block sits in x, and the scaled pack and
-the physical unpack of x, on arrays or CasADi symbols alike.
+divided by the reference scale of its quantity (the registry's ``ocp_ref``), so that the
+entries IPOPT sees are of order one. `DecisionLayout` is that layout: where each block sits in x,
+and the scaled pack and the physical unpack of x, on arrays or CasADi symbols alike.
 """
 
 from dataclasses import dataclass
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from scmdao.config import registry
 from scmdao.dynamics.states import (
     CONTROL_INDEX,
     CONTROL_NAMES,
@@ -23,64 +24,25 @@ from scmdao.dynamics.states import (
     STATE_NAMES,
 )
 
-#: Reference scale of each state (its units), the state entries of x are value / scale.
-STATE_SCALE = {
-    'x': 100.0,
-    'y': 100.0,
-    'z': 1.0,
-    'roll': 1.0,
-    'pitch': 1.0,
-    'yaw': 1.0,
-    'u': 100.0,
-    'v': 10.0,
-    'w': 10.0,
-    'p': 1.0,
-    'q': 1.0,
-    'r': 1.0,
-}
+
+def _by_element(quantities, attribute):
+    names = registry.element_names(quantities)
+    return dict(zip(names, (float(v) for v in registry.flat(quantities, attribute))))
+
+
+#: Reference scale of each state (its units), the state entries of x are value / scale (the
+#: registry's ``ocp_ref``).
+STATE_SCALE = _by_element(registry.STATE_QUANTITIES, 'ocp_scale')
 #: Reference scale of each control (its units).
-CONTROL_SCALE = {
-    'thrust': 1e4,
-    'cavitator_angle': 0.1,
-    'fin_angle_1': 0.1,
-    'fin_angle_2': 0.1,
-    'fin_angle_3': 0.1,
-    'fin_angle_4': 0.1,
-}
+CONTROL_SCALE = _by_element(registry.CONTROL_QUANTITIES, 'ocp_scale')
 #: Reference scale of the final time (s); the NLP objective is T / TIME_SCALE (+ smoothing).
-TIME_SCALE = 10.0
+TIME_SCALE = float(registry.MANEUVER_TIME.ocp_scale)
 #: Reference scale of the collocation residual of each state's equation (the kinematics of
-#: the position in m/s and of the attitude in rad/s, the momentum equations in N and N m).
-RESIDUAL_SCALE = {
-    'x': 100.0,
-    'y': 100.0,
-    'z': 100.0,
-    'roll': 1.0,
-    'pitch': 1.0,
-    'yaw': 1.0,
-    'u': 1e3,
-    'v': 1e3,
-    'w': 1e3,
-    'p': 1e3,
-    'q': 1e3,
-    'r': 1e3,
-}
+#: the position in m/s and of the attitude in rad/s, the momentum equations in N and N m; the
+#: registry's ``equation_ref``).
+RESIDUAL_SCALE = _by_element(registry.STATE_QUANTITIES, 'equation_ref')
 #: Reference scale of each trim residual of the start and end trims (`TRIM_RESIDUALS` names).
-TRIM_RESIDUAL_SCALE = {
-    'force_x': 1e3,
-    'force_y': 1e3,
-    'force_z': 1e3,
-    'moment_x': 1e3,
-    'moment_y': 1e3,
-    'moment_z': 1e3,
-    'velocity_x': 10.0,
-    'velocity_y': 10.0,
-    'velocity_z': 10.0,
-    'rate_x': 0.1,
-    'rate_y': 0.1,
-    'rate_z': 0.1,
-    'sideslip': 10.0,
-}
+TRIM_RESIDUAL_SCALE = _by_element(registry.TRIM_RESIDUALS, 'ocp_scale')
 
 #: The scales as arrays in vector order.
 Y_SCALE = np.array([STATE_SCALE[n] for n in STATE_NAMES])

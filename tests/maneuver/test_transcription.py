@@ -165,7 +165,7 @@ def test_bounds_fix_the_end_states_and_scale_the_limits():
 
 
 def test_bound_limits_name_documented_limits():
-    for name, (kind, names, _, _) in BOUND_LIMITS.items():
+    for name, (kind, names, _) in BOUND_LIMITS.items():
         owner = DEFAULT_MANEUVER_LIMITS.controls if kind == 'control' else DEFAULT_MANEUVER_LIMITS
         assert hasattr(owner, name)
         assert set(names) <= set(CONTROL_NAMES if kind == 'control' else STATE_NAMES)
