@@ -1,8 +1,8 @@
 """
 The three map plots, made from a map's recorder file(s) alone (`scmdao.maps.reader.read_map`).
 
-- ``map_range.png``: range of fin-supported level flight with the configurational boundaries
-  (the reference's Fig. 5);
+- ``map_range.png``: range of fin-supported level flight with the boundary of each
+  configurational constraint of the registry (the reference's Fig. 5);
 - ``map_maneuver_time.png``: the minimum maneuver time T_mocp (Fig. 7);
 - ``map_feasible.png``: the feasible regions for each T_max, with the unconstrained optimum
   and the best feasible point of each limit marked (Fig. 8).
@@ -10,10 +10,12 @@ The three map plots, made from a map's recorder file(s) alone (`scmdao.maps.read
 Failed points are drawn on every plot, with the analysis that failed.
 """
 
+import itertools
 from pathlib import Path
 
 import numpy as np
 
+from scmdao.config import registry
 from scmdao.core.output import save_figure
 from scmdao.maps.reader import best_point, best_points, read_map
 
@@ -23,6 +25,9 @@ _FAIL_MARKERS = {
     'turn trim failed': ('1', 'darkorange', 'no turn trim within the control limits'),
     'analysis failed': ('x', 'grey', 'analysis failed'),
 }
+#: The colours of the constraint boundaries, in `map_constraints` order (S22, S23, S25, then
+#: any constraint added to the registry).
+_BOUNDARY_COLORS = ('red', 'orange', 'magenta', 'cyan', 'saddlebrown', 'olive', 'navy')
 _LABELS = {
     'cavitator_diameter': ('cavitator diameter d_c (mm)', 1000.0),
     'speed': ('speed V (m/s)', 1.0),
@@ -51,14 +56,15 @@ def _axes(data):
 
 
 def _boundaries(ax, data, X, Y):
-    for key, color, label in (
-        ('cavity_clearance', 'red', 'S22: R_veh = r_c at the afterbody'),
-        ('fin_immersion_min', 'orange', 'S23: fin immersion = 0'),
-        ('planing_margin', 'magenta', 'S25: h_p = 0.3 R_veh'),
-    ):
-        f = data[key]
-        if np.isfinite(f).sum() > 3 and np.nanmin(f) < 0 < np.nanmax(f):
-            ax.contour(X, Y, np.ma.masked_invalid(f), levels=[0.0], colors=color, linewidths=2)
+    """The boundary of each configurational constraint on the vehicle and at the level trim."""
+    drawn = [
+        c for c in data['constraints'] if c.configurational and c.condition != registry.TURN_TRIM
+    ]
+    for con, color in zip(drawn, itertools.cycle(_BOUNDARY_COLORS)):
+        f, b = data[con.key], con.bound
+        label = con.quantity.boundary or f'{con.quantity.name} = {b:g}'
+        if np.isfinite(f).sum() > 3 and np.nanmin(f) < b < np.nanmax(f):
+            ax.contour(X, Y, np.ma.masked_invalid(f), levels=[b], colors=color, linewidths=2)
             ax.plot([], [], color=color, lw=2, label=label)
 
 

@@ -15,10 +15,12 @@ with it, so that the resumed map reads back as the uninterrupted one.
 """
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from scmdao.config import registry
 from scmdao.core.recording import case_iteration, open_reader, read_identity, recorder_files
 from scmdao.geometry.design import DESIGN_VARIABLES
 
@@ -33,11 +35,118 @@ _GRID_FIELDS = {
     'thrust': 'level_trim.thrust',
     'mass': 'mass',
     'maneuver_time': 'maneuver_time',
-    'cavity_clearance': 'level_trim.cavity_clearance',
-    'planing_margin': 'level_trim.planing_margin',
     'planing_depth': 'level_trim.planing_depth',
     'cavitator_angle': 'level_trim.cavitator_angle',
 }
+#: How far a constraint read at a solved trim may be off its bound (the trim NLP meets its rows
+#: to this); the design's own constraints are read exactly.
+TRIM_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class MapConstraint:
+    """
+    One bound of a constraint of a map's feasibility, on the worst entry of its recorded value.
+
+    Attributes
+    ----------
+    quantity : Quantity
+        Its registry entry.
+    variable : str
+        The recorded (promoted) name of its value.
+    key : str
+        Its grid in `read_map`: the name (a scalar with one bound), else ``<name>_min`` for
+        the lower bound and ``<name>_max`` for the upper; ``turn_`` before it at the turn.
+    side : str
+        ``'lower'`` (the grid holds the smallest entry) or ``'upper'`` (the largest).
+    bound : float
+        The bound of the grid (0 for a bound given per entry: the grid is then the margin).
+    tolerance : float
+        How far off the bound a point still meets it.
+    condition : str
+        Where it applies: ``registry.VEHICLE``, ``registry.LEVEL_TRIM`` or ``registry.TURN_TRIM``.
+    configurational : bool
+        One of `registry.CONFIGURATIONAL` (drawn on the range map), not a design constraint.
+    """
+
+    quantity: object
+    variable: str
+    key: str
+    side: str
+    bound: float
+    tolerance: float
+    condition: str
+    configurational: bool
+
+    def worst(self, value):
+        """The grid value of one recorded value: its worst entry (or margin) for this bound."""
+        v = np.asarray(value, dtype=float).ravel()
+        b = getattr(self.quantity, self.side)
+        if isinstance(b, tuple):
+            v = v - np.asarray(b) if self.side == 'lower' else np.asarray(b) - v
+            return float(np.min(v))
+        return float(np.min(v) if self.side == 'lower' else np.max(v))
+
+    def holds(self, grid):
+        """Where a grid of this bound meets it (False where NaN)."""
+        if isinstance(getattr(self.quantity, self.side), tuple):
+            return grid >= -self.tolerance
+        if self.side == 'lower':
+            return grid >= self.bound - self.tolerance
+        return grid <= self.bound + self.tolerance
+
+
+def _bounds(q, variable, condition, tolerance):
+    lower, upper = (q.equals, q.equals) if q.equals is not None else (q.lower, q.upper)
+    sides = [(side, b) for side, b in (('lower', lower), ('upper', upper)) if b is not None]
+    prefix = 'turn_' if condition == registry.TURN_TRIM else ''
+    configurational = q.name in registry.by_name(registry.CONFIGURATIONAL)
+    for side, b in sides:
+        one = q.shape == 1 and len(sides) == 1
+        suffix = '' if one else ('_min' if side == 'lower' else '_max')
+        bound = 0.0 if isinstance(b, tuple) else float(b)
+        key = f'{prefix}{q.name}{suffix}'
+        yield MapConstraint(q, variable, key, side, bound, tolerance, condition, configurational)
+
+
+def map_constraints(has_turn=True):
+    """
+    The constraints of a map's feasibility, from the registry as it is now.
+
+    A map's trims are solved (`TrimSolve`), so a map checks what the study imposes: the
+    configurational constraints (`registry.CONFIGURATIONAL`) on the vehicle and at the level
+    trim, the design constraints that no case file bounds (the fin station), and, with a turn,
+    the configurational constraints at the turn trim. A constraint added at run time
+    (`scmdao.trim.constraints.add_constraint`, docs/tutorial.md) is one of them. A vehicle
+    constraint that the solved trim reports too (S22) is read at the level trim, so that a point
+    without a level trim has none.
+
+    Parameters
+    ----------
+    has_turn : bool
+        The map has a turn trim.
+
+    Returns
+    -------
+    list of MapConstraint
+        The vehicle's, the level trim's, the design's, then the turn's.
+    """
+    level, turn = registry.LEVEL_TRIM, registry.TURN_TRIM
+    solved = registry.by_name(registry.applying(registry.CONFIGURATIONAL, registry.TRIM_SOLVE))
+    out = []
+    for q in registry.applying(registry.CONFIGURATIONAL, registry.VEHICLE):
+        at_trim = q.name in solved
+        variable = f'{level}.{q.name}' if at_trim else q.name
+        out += _bounds(q, variable, registry.VEHICLE, TRIM_TOLERANCE if at_trim else 0.0)
+    for q in registry.trim_constraints(level):
+        out += _bounds(q, f'{level}.{q.name}', level, TRIM_TOLERANCE)
+    for q in registry.DESIGN_CONSTRAINTS:
+        if q.name not in registry.CASE_BOUNDED:
+            out += _bounds(q, q.name, registry.VEHICLE, 0.0)
+    if has_turn:
+        for q in registry.trim_constraints(turn):
+            out += _bounds(q, f'{turn}.{q.name}', turn, TRIM_TOLERANCE)
+    return out
 
 
 #: The grid arrays of `read_map` that hold solver values (what a serial and a parallel map of
@@ -168,12 +277,15 @@ def read_map(path):
     -------
     dict
         ``x``, ``y`` (grid vectors), ``x_name``, ``y_name``, ``max_time`` (the T_max limits),
-        arrays of shape (ny, nx) for ``range``, ``thrust``, ``maneuver_time`` and the
-        configurational quantities, ``maneuver_margin`` (ny, nx, k), the booleans
-        ``failed``, ``converged`` (level trim), ``maneuver_ok``, ``config_feasible`` (level
-        flight S22, S23, S25 and the fin station), ``turn_feasible``, ``feasible`` (ny, nx, k:
-        all constraints with T_mocp <= T_max[k]), ``failures`` (list of dicts: sample, i, j,
-        kind, reason), ``n_files`` and ``files`` (with the parts of a resumed map).
+        arrays of shape (ny, nx) for ``range``, ``thrust``, ``maneuver_time`` and each bound
+        of the recorded `map_constraints` (its ``key``: ``cavity_clearance``,
+        ``fin_immersion_min``, ``planing_margin``, ``fin_root_margin_min``, ...),
+        ``maneuver_margin`` (ny, nx, k), the booleans ``failed``, ``converged`` (level trim),
+        ``maneuver_ok``, ``config_feasible`` (every constraint on the vehicle and at the level
+        trim), ``turn_feasible`` (every constraint at the turn), ``feasible`` (ny, nx, k: all
+        constraints with T_mocp <= T_max[k]), ``constraints`` (the `MapConstraint` list),
+        ``failures`` (list of dicts: sample, i, j, kind, reason), ``n_files`` and ``files``
+        (with the parts of a resumed map).
     """
     points, files = read_points(path)
     if not points:
@@ -203,13 +315,13 @@ def read_map(path):
         )
     shape = (ny, nx)
     max_time = np.atleast_1d(np.asarray(first['max_time'], float))
+    has_turn = 'turn_trim.thrust' in first.outputs
+    # the registry's constraints that this map recorded (one added after it was made is not)
+    constraints = [c for c in map_constraints(has_turn) if c.variable in first.outputs]
     out = {k: np.full(shape, np.nan) for k in _GRID_FIELDS}
-    out['fin_immersion_min'] = np.full(shape, np.nan)
-    out['fin_root_margin_min'] = np.full(shape, np.nan)
+    out.update({c.key: np.full(shape, np.nan) for c in constraints})
     out['maneuver_margin'] = np.full((*shape, max_time.size), np.nan)
     out['failed'] = np.zeros(shape, bool)
-    has_turn = 'turn_trim.thrust' in first.outputs
-    out['turn_feasible'] = np.ones(shape, bool) if not has_turn else np.zeros(shape, bool)
     out['turn_thrust'] = np.full(shape, np.nan)
     failures = []
     for k in order:
@@ -217,15 +329,11 @@ def read_map(path):
         i, j = divmod(k, nx)
         for key, var in _GRID_FIELDS.items():
             out[key][i, j] = float(np.asarray(c[var]).ravel()[0])
-        out['fin_immersion_min'][i, j] = float(np.min(c['level_trim.fin_immersion']))
-        out['fin_root_margin_min'][i, j] = float(np.min(c['fin_root_margin']))
+        for con in constraints:
+            out[con.key][i, j] = con.worst(c[con.variable])
         out['maneuver_margin'][i, j] = np.asarray(c['maneuver_margin'], float)
         if has_turn:
             out['turn_thrust'][i, j] = float(c['turn_trim.thrust'][0])
-            out['turn_feasible'][i, j] = bool(
-                np.min(c['turn_trim.fin_immersion']) >= -1e-9
-                and c['turn_trim.planing_margin'][0] <= 1e-9
-            )
         if not c.success:
             out['failed'][i, j] = True
             reason = _reason(c.msg)
@@ -235,13 +343,14 @@ def read_map(path):
     with np.errstate(invalid='ignore'):
         out['converged'] = np.isfinite(out['thrust'])
         out['maneuver_ok'] = np.isfinite(out['maneuver_time'])
-        out['config_feasible'] = (
-            out['converged']
-            & (out['fin_immersion_min'] >= -1e-9)
-            & (out['cavity_clearance'] <= 1e-9)
-            & (out['planing_margin'] <= 1e-9)
-            & (out['fin_root_margin_min'] >= 0.0)
-        )
+        out['config_feasible'] = out['converged'].copy()
+        out['turn_feasible'] = np.ones(shape, bool)
+        for con in constraints:
+            met = con.holds(out[con.key])
+            if con.condition == registry.TURN_TRIM:
+                out['turn_feasible'] &= met
+            else:
+                out['config_feasible'] &= met
         base = out['config_feasible'] & out['turn_feasible']
         out['feasible'] = base[..., None] & (out['maneuver_margin'] >= 0.0)
     out.update(
@@ -251,6 +360,7 @@ def read_map(path):
         y_name=y_name,
         max_time=max_time,
         has_turn=has_turn,
+        constraints=constraints,
         failures=failures,
         files=[str(f) for f in files],
         n_files=len(files),
