@@ -69,7 +69,7 @@ class MapConstraint:
         One of `registry.CONFIGURATIONAL` (drawn on the range map), not a design constraint.
     """
 
-    quantity: object
+    quantity: registry.Quantity
     variable: str
     key: str
     side: str
