@@ -226,7 +226,7 @@ def _map(args):
 def _maneuver(args):
     from scmdao.core.errors import writable_dir
     from scmdao.core.interrupt import interruptible
-    from scmdao.core.lock import locked
+    from scmdao.core.rundir import locked
     from scmdao.maneuver.io import plot_maneuver, save_result
     from scmdao.maneuver.solve import maneuver
     from scmdao.problem.case import load_case

@@ -147,7 +147,7 @@ def new_recording_dir(out, comm=None, clear=True, stale=()):
         Other files of an earlier run to remove (``summary.json``, ...).
 
     Call it only once the run has checked all its input and holds the directory's lock
-    (`scmdao.core.lock`): nothing is removed before.
+    (`scmdao.core.rundir`): nothing is removed before.
     """
     if comm is None or comm.rank == 0:
         out.mkdir(parents=True, exist_ok=True)

@@ -13,7 +13,6 @@ points are evaluated, into a new ``DIR/cases.sql``; `read_map` reads all the par
 
 import json
 import signal
-import sys
 import time
 from pathlib import Path
 
@@ -22,7 +21,6 @@ import openmdao.api as om
 
 from scmdao.core.errors import InputError, integer, number, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
-from scmdao.core.lock import locked
 from scmdao.core.output import (
     PLOTS_NOTE,
     DiskFull,
@@ -35,51 +33,16 @@ from scmdao.core.parallel import world_comm
 from scmdao.core.paths import check_outputs, default_out, inside
 from scmdao.core.progress import start_task
 from scmdao.core.recording import check_recorder, new_recording_dir, stamp_recorders
+from scmdao.core.rundir import keep_as_part, locked
 from scmdao.core.work import check, estimate
 from scmdao.maps.model import MapError, build_map_problem, map_grid, map_max_times
 from scmdao.maps.plots import write_map_plots
+from scmdao.maps.progress import progress_printer
 from scmdao.maps.reader import best_points, map_files, map_recorder_stems, read_map, read_points
 from scmdao.problem.case import case_hash, check_case
 
 #: The plots of a map (made from its recorder alone).
 PLOTS = ('map_range.png', 'map_maneuver_time.png', 'map_feasible.png')
-
-
-def _fmt_time(s):
-    return f'{s:.0f} s' if s < 120 else f'{s / 60:.1f} min'
-
-
-def progress_printer(stream=None, every=5.0):
-    """
-    A `MapDriver` progress callback: points done, failures, elapsed time and time left.
-
-    Parameters
-    ----------
-    stream : file or None
-        Where to print (default stdout).
-    every : float
-        Minimum seconds between two lines (the last point always prints).
-
-    Returns
-    -------
-    callable
-        ``progress(done, failed, total, elapsed)``.
-    """
-    last = [-np.inf]
-
-    def progress(done, failed, total, elapsed):
-        if elapsed - last[0] < every and done < total:
-            return
-        last[0] = elapsed
-        left = elapsed / done * (total - done) if done else float('nan')
-        print(
-            f'  map: {done}/{total} points, {failed} failed, {_fmt_time(elapsed)} elapsed, '
-            f'about {_fmt_time(left)} left',
-            file=stream or sys.stdout,
-            flush=True,
-        )
-
-    return progress
 
 
 def _jsonable(v):
@@ -299,17 +262,6 @@ def _recorded_points(out, case, xs, ys, x_name, y_name, max_times):
     return set(points)
 
 
-def _keep_as_part(out, comm=None):
-    """Rename ``out/cases.sql`` (or its per-rank files) to the first free part; its name."""
-    k = 1
-    while any(out.glob(f'cases.part{k}.sql*')):
-        k += 1
-    part = f'cases.part{k}.sql'
-    for f in sorted(out.glob('cases.sql*')):
-        f.rename(out / (part + f.name[len('cases.sql') :]))
-    return part
-
-
 def _n_recorded(rec, parts=True):
     """The points recorded in every file of a map (0 for a file the run had no time to fill)."""
     from scmdao.core.recording import count_driver_cases, recorder_files
@@ -359,7 +311,7 @@ def _map_locked(
                 resumed = {'n_points_recorded_before': len(done)}
                 if todo:
                     # keep what is recorded: the new points go to a new cases.sql
-                    resumed['file'] = _keep_as_part(out)
+                    resumed['file'] = keep_as_part(out)
             else:
                 # a new map: the parts of an earlier, resumed one are not this map's
                 for old in out.glob('cases.part*.sql*'):

@@ -17,7 +17,6 @@ import openmdao.api as om
 from scmdao.config.model_options import DEFAULT_OPTIONS
 from scmdao.core.errors import InputError, writable_dir
 from scmdao.core.interrupt import RunInterrupted, interruptible
-from scmdao.core.lock import locked
 from scmdao.core.output import (
     PLOTS_NOTE,
     DiskFull,
@@ -32,12 +31,17 @@ from scmdao.core.paths import check_outputs, inside
 from scmdao.core.progress import start_task
 from scmdao.core.recording import (
     add_recorders,
-    check_recorder,
     count_driver_cases,
     new_recording_dir,
-    open_reader,
     recorder_files,
     stamp_recorders,
+)
+from scmdao.core.rundir import (
+    keep_as_part,
+    last_recorded_design,
+    locked,
+    resume_start,
+    set_start,
 )
 from scmdao.core.work import check_case_work
 from scmdao.geometry.design import DESIGN_VARIABLES, nominal_design
@@ -416,62 +420,6 @@ def write_n2(prob, n2_dir, name):
     return target
 
 
-def _last_recorded_design(path):
-    """The design variables of the last successful driver case in a recorder file."""
-    cr = open_reader(path, '--resume')
-    names = cr.list_cases('driver', recurse=False, out_stream=None)
-    for name in reversed(names):
-        case = cr.get_case(name)
-        if case.success:
-            return name, case.get_design_vars(scaled=False)
-    raise InputError(
-        f'--resume: recorder file {str(path)!r} holds no successful driver case to resume from'
-    )
-
-
-def _resume_start(out, case, kind):
-    """The last good design of ``out/cases.sql``, once the file is known to be this case's."""
-    rec = out / 'cases.sql'
-    if not rec.is_file():
-        raise InputError(f'--resume: no recorder file {str(rec)!r} to resume from')
-    check_recorder(rec, '--resume', kind=(kind,), case=case)
-    return _last_recorded_design(rec)
-
-
-def _set_start(prob, rec, design):
-    """Start the resumed run from a recorded design that has this problem's design variables."""
-    want = set(prob.model.get_design_vars(get_sizes=False))
-    if set(design) != want:
-        extra, lost = sorted(set(design) - want), want - set(design)
-        raise InputError(
-            f'--resume: recorder file {str(rec)!r} records the design variables of another '
-            f'problem ({", ".join(extra[:4]) or "none"} not of this case, {len(lost)} of its '
-            f'{len(want)} missing); allowed: a recorder of this case'
-        )
-    for key, val in design.items():
-        val = np.asarray(val, dtype=float)
-        try:
-            if not np.isfinite(val).all():
-                raise ValueError('not finite')
-            prob.set_val(key, val)
-        except ValueError as err:
-            raise InputError(
-                f'--resume: recorder file {str(rec)!r} records {key} = '
-                f'{val.ravel()[:6].tolist()} ({err}); allowed: the finite values of a recorder '
-                f'of this case'
-            ) from None
-
-
-def _keep_as_part(out):
-    """Rename ``out/cases.sql`` to the first free ``out/cases.part<k>.sql``; its name."""
-    k = 1
-    while (out / f'cases.part{k}.sql').exists():
-        k += 1
-    part = out / f'cases.part{k}.sql'
-    (out / 'cases.sql').rename(part)
-    return part.name
-
-
 def _stopped_summary(case, out, wall, resumed, status='interrupted', **why):
     """The summary of a run stopped by a signal or a full disk: what is recorded, how to go on."""
     rec = out / 'cases.sql'
@@ -479,7 +427,7 @@ def _stopped_summary(case, out, wall, resumed, status='interrupted', **why):
     n = count_driver_cases(rec) if rec.is_file() else 0
     if n:
         try:
-            name, dvs = _last_recorded_design(rec)
+            name, dvs = last_recorded_design(rec)
             last = {'case': name, 'design': {k: _tolist(v) for k, v in dvs.items()}}
         except InputError:
             pass
@@ -521,7 +469,7 @@ def run_study(
     Everything is checked before anything in ``out_dir`` is touched: the case, that ``out_dir``
     and ``n2_dir`` can be written, and (with ``resume``) that ``out_dir/cases.sql`` is a recorder
     of this case. The run then holds the directory's lock (``out_dir/.scmdao.lock``, see
-    `scmdao.core.lock`): a second run into the same directory is refused.
+    `scmdao.core.rundir`): a second run into the same directory is refused.
 
     Parameters
     ----------
@@ -589,14 +537,14 @@ def run_study(
 def _run_locked(case, out, quiet, n2_dir, opts, resume, kind, comm, reports=False, progress=None):
     parallel = comm is not None
     rank = comm.rank if parallel else 0
-    start = _resume_start(out, case, kind) if resume else None
+    start = resume_start(out, case, kind) if resume else None
     prob = build_problem(
         case, model_options=opts, driver=True, recorder=None, reports=out if reports else False
     )
     resumed = None
     if start is not None:
-        _set_start(prob, out / 'cases.sql', start[1])  # checked before anything is renamed
-        resumed = {'file': _keep_as_part(out), 'case': start[0]}
+        set_start(prob, out / 'cases.sql', start[1])  # checked before anything is renamed
+        resumed = {'file': keep_as_part(out), 'case': start[0]}
     # the run owns the directory and everything is checked: now clear the earlier run's files
     new_recording_dir(
         out, comm, clear=True, stale=('summary.json', 'report.md', *PLOTS, PLOTS_NOTE)
