@@ -333,7 +333,7 @@ def _design_values(key, value):
 
 
 performance = _lazy(
-    'scmdao.problem.study', 'performance', design=_design_values, env=_env, opts=_opts
+    'scmdao.problem.summary', 'performance', design=_design_values, env=_env, opts=_opts
 )
 
 
@@ -359,7 +359,7 @@ def _grid(key, value):
 
 
 run_study = _lazy(
-    'scmdao.problem.study',
+    'scmdao.problem.runner',
     'run_study',
     case=_case,
     out_dir=_path,

@@ -318,7 +318,7 @@ def _n2(args):
     from scmdao.core.errors import writable_dir
     from scmdao.problem.builder import build_problem
     from scmdao.problem.case import load_case
-    from scmdao.problem.study import write_n2
+    from scmdao.problem.n2 import write_n2
     from scmdao.problem.xdsm import write_xdsm
 
     cases = [load_case(path) for path in args.cases]  # every case checked before any is built
