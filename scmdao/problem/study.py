@@ -45,6 +45,7 @@ from scmdao.geometry.mass import mass_properties
 from scmdao.performance.breguet import breguet_range
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import case_hash, check_case
+from scmdao.problem.figure_data import figure_data
 from scmdao.problem.progress import ProgressRecorder, constraint_violations
 from scmdao.problem.sensitivity import study_sensitivities
 from scmdao.trim.solve import TrimError, trim
@@ -719,6 +720,7 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm, done):
         summary['error'] = error
         summary['performance'] = {k: None for k in summary['performance']}
         summary['constraints'] = {}
+    summary['figures'] = figure_data(out / 'cases.sql', case.environment, opts)
     from scmdao.problem.plots import write_plots
 
     # history.png and configuration.png from cases.sql; a plot never costs the summary

@@ -10,10 +10,12 @@ import pytest
 from scmdao.cavity.cavity import cavitation_number, section_radius
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
 from scmdao.cli import main
+from scmdao.core.errors import InputError
 from scmdao.drivers.random_restart import RandomRestartDriver
 from scmdao.problem import plots
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import load_case
+from scmdao.problem.figure_data import figure_data
 from scmdao.problem.plots import plot_configuration, plot_history
 from scmdao.problem.study import run_study
 from scmdao.trim.solve import trim
@@ -252,10 +254,13 @@ def test_failed_cases_are_marked_not_plotted(failing):
 
 
 def test_configuration_of_a_foreign_recorder_falls_back_to_nominal(failing):
-    _, data = plot_configuration(failing)
+    data = figure_data(failing)
     assert set(data['source'].values()) == {'nominal'}
-    assert data['optimal'] == data['nominal']
+    assert data['optimal']['design'] == data['nominal']['design']
     assert data['range'] is None and data['mass'] is None
+    # no study stored its figure data beside it: the plot says so instead of computing it
+    with pytest.raises(InputError, match='no figure data'):
+        plot_configuration(failing)
 
 
 @pytest.mark.integration
