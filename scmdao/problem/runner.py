@@ -40,6 +40,7 @@ from scmdao.core.rundir import keep_as_part, locked, resume_start, set_start
 from scmdao.core.work import check_case_work
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import check_case
+from scmdao.problem.figure_data import figure_data
 from scmdao.problem.n2 import write_n2
 from scmdao.problem.progress import ProgressRecorder
 from scmdao.problem.report import report_text
@@ -274,6 +275,8 @@ def _finish(prob, case, out, opts, wall, error, resumed, comm, done):
         summary['error'] = error
         summary['performance'] = {k: None for k in summary['performance']}
         summary['constraints'] = {}
+    # what the figures draw, computed once here (plots only read and draw)
+    summary['figures'] = figure_data(out / 'cases.sql', case.environment, opts)
     from scmdao.problem.plots import write_plots
 
     # history.png and configuration.png from cases.sql; a plot never costs the summary
