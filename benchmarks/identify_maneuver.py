@@ -1,5 +1,5 @@
 """
-Identification study of the maneuver model's unpublished choices (docs/model.md, section 13).
+Identification study of the maneuver model's unpublished choices (docs/identification.md 13).
 
 For each candidate choice, changed one at a time from the model on main, it measures the three
 maneuver facts of SPEC sections 10-11:

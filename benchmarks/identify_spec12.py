@@ -84,7 +84,7 @@ SCALARS = {
 CANDIDATES = {
     'both_fitted': (
         'the structure on main, both limits fitted: memory-rotation limit and cavitator limit',
-        'docs/model.md 13.2: the cavity memory bounds the rate, the cavitator the force',
+        'docs/identification.md 13.2: the cavity memory bounds the rate, the cavitator the force',
         {},
         ('max_memory_rotation', 'cavitator_angle_max'),
     ),
@@ -264,7 +264,7 @@ def report(rec):
 
 def estimates():
     """
-    The two limiting regimes of a turn, estimated at the five designs (docs/model.md 13.5).
+    The two limiting regimes of a turn, estimated at the five designs (docs/identification.md 13.5).
 
     Force-limited: the cavitator's body-normal force D_N sin(delta_N,max) balances the moment of
     everything aft (fins, planing), so the largest lateral force is D_N sin(delta_N,max)

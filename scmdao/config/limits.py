@@ -29,7 +29,7 @@ class ControlLimits:
     #: trim) to turn at n = 2 (+35 %) and maneuver: docs/model.md, section 3.5
     thrust_max: float = 40000.0
     #: 4.5 deg, the angle at which the reference's A2 level trim holds its cavitator (SPEC
-    #: section 12); not fitted (docs/model.md, sections 3.5 and 13.5)
+    #: section 12); not fitted (docs/model.md 3.5, docs/identification.md 13.5)
     cavitator_angle_max: float = float(np.deg2rad(4.5))
     fin_angle_max: float = np.deg2rad(15.0)
 

@@ -45,7 +45,7 @@ CACHE_LAYOUT = '2'
 
 #: Compiler flags. For the maneuver's derivative blocks (N = 40, this 2-core machine): -O0
 #: builds in 9 s and evaluates the Hessian in 4.3 ms; -O1 in 25 s and 1.5 ms; -O2 in 40 s and
-#: 2.1 ms (docs/model.md 12.7).
+#: 2.1 ms (docs/solver_notes.md 12.7).
 DEFAULT_FLAGS = ('-O1', '-fPIC', '-shared')
 
 _said = set()

@@ -9,7 +9,7 @@ nominal thrust, `scmdao.trim.calibration`). The model uses one:
   sections 10 and 12).
 
 The cavitator deflection limit is not fitted: it is 4.5 deg, the angle at which the reference's
-A2 level trim holds its cavitator (SPEC section 12, docs/model.md section 13.5). The other four
+A2 level trim holds its cavitator (SPEC section 12, docs/identification.md 13.5). The other four
 published turn times are predictions of the model, not data it was fitted to.
 """
 

@@ -12,7 +12,7 @@ starts of `scmdao.maneuver.solve.maneuver`, not from the previous solution. A wa
 the previous design can land in another local minimum of the maneuver NLP (at the reference's A1
 design a warm chain from the nominal ends at 4.604 s, every cold start at 4.703 s), which would
 make the constraint's value, and so the optimum, depend on the path the driver took
-(docs/model.md 12.4). ``warm_start=True`` is kept for exploration where speed matters more.
+(docs/solver_notes.md 12.5). ``warm_start=True`` is kept for exploration where speed matters more.
 
 The NLP's parameters are the design, so the optimal control problem evaluates the mass model
 and the cavity inside (its -lam_p are total derivatives through them). With the option

@@ -16,8 +16,8 @@ smooth arc. The nodes are the image of a uniform grid xi_i = i / N under the smo
 so that the end intervals are (1 - a) / N and the middle ones (1 + a) / N of the final time.
 Doubling N halves every interval of the same map, so the doubling check measures the
 discretization error alone. ``a = 0.6`` (`GRID_CLUSTERING`) was chosen from the nominal vehicle's
-grid convergence (docs/model.md 12.6): the 40 -> 80 doubling moves its time by -0.55 %, against
--1.32 % on the uniform grid (a = 0) and -0.26 % at a = 0.8, which costs twice the IPOPT
+grid convergence (docs/solver_notes.md 12.6): the 40 -> 80 doubling moves its time by -0.55 %,
+against -1.32 % on the uniform grid (a = 0) and -0.26 % at a = 0.8, which costs twice the IPOPT
 iterations.
 """
 

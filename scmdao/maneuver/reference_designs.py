@@ -1,8 +1,8 @@
 """
 The reference's five published designs and their 40 deg turn times (SPEC section 12).
 
-The identification data of the maneuver model (docs/model.md 13.5): each design as its changes
-from the nominal vehicle, with the minimum time of the reference's 40 deg heading change.
+The identification data of the maneuver model (docs/identification.md 13.5): each design as its
+changes from the nominal vehicle, with the minimum time of the reference's 40 deg heading change.
 """
 
 #: name -> (design changes from the nominal, the reference's turn time in s).

@@ -41,14 +41,14 @@ from scmdao.trim.solve import TrimError, trim
 #: intervals, on the nominal, the A1 optimum and the 28 designs of
 #: benchmarks/data/a2_random_designs.json that trim, n = 1.5 first finds the fastest of the three
 #: in 24 of the 29 solved and is within 0.08 % in the other 5; with n = 2 second, the worst
-#: design costs 446 iterations, not 746 (docs/model.md 12.4).
+#: design costs 446 iterations, not 746 (docs/solver_notes.md 12.4).
 START_LOAD_FACTORS = (1.5, 2.0, 1.2)
 #: Load factors of the further cold starts tried only when the starts above did not give
 #: `DEFAULT_STARTS` converged ones (faster turns than the default guesses; docs/model.md 12.4).
 FALLBACK_LOAD_FACTORS = (2.5, 3.0)
 #: Converged cold starts whose fastest is the answer: the first alone was more than 0.2 % slower
 #: than the fastest of all five guesses at 2 of 33 designs (0.61 % and 0.29 %), the faster of two
-#: at none (`benchmarks/cold_start_order.py`, docs/model.md 12.4).
+#: at none (`benchmarks/cold_start_order.py`, docs/solver_notes.md 12.4).
 DEFAULT_STARTS = 2
 #: Default bound on the wall time of one `maneuver` call (s): None, no bound (counts bound the
 #: work; a time bound would let the machine's speed decide which starts are tried).
@@ -268,7 +268,7 @@ def maneuver(
         Number of converged cold starts to collect before keeping the fastest (default
         `DEFAULT_STARTS`, 2: the faster of the first two that converge, within 0.2 % of the
         fastest of all five guesses at each of 33 designs, where the first alone missed it by up
-        to 0.61 %; docs/model.md 12.4). 1 is the first converged start, at half the cost.
+        to 0.61 %; docs/solver_notes.md 12.4). 1 is the first converged start, at half the cost.
     raise_on_failure : bool
         Raise `ManeuverError` if no solve converges (default); else return the last result.
     max_wall_time : float or None

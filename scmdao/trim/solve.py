@@ -435,7 +435,7 @@ def _fallback(d, speed, load_factor, env, opts, limits, z0, constrained):
         # the design's own level trim, as the start of the turn's: where the turn trim holds a
         # control at its limit (the cavitator, at C-active's optimum) the deterministic starts
         # and the unconstrained continuation below can all end on the other, high-thrust
-        # branch, while the level trim is in the right one (docs/model.md, "Trim")
+        # branch, while the level trim is in the right one (docs/solver_notes.md 2.10)
         level = trim(
             d,
             speed,

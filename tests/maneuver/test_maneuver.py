@@ -109,7 +109,8 @@ def test_component_partials_match_central_fd(values, rtol):
 
     The derivative of a solution is that of its branch: the finite-difference points are solved
     from the base solution (``warm_start=True``), so that they stay on it. Cold solves 1e-5
-    apart can end on neighbouring local minima that differ by up to 1e-4 s (docs/model.md 12.5),
+    apart can end on neighbouring local minima that differ by up to 1e-4 s (docs/solver_notes.md
+    12.5),
     which no difference quotient at that step survives.
     """
     prob = check_component_partials(
@@ -126,7 +127,7 @@ def test_component_partials_match_central_fd(values, rtol):
 
 
 def test_nominal_turn_uses_the_cavitator_to_its_limit(nominal):
-    # the cavitator balances the tail fins' moment in the turn (docs/model.md section 13): it
+    # the cavitator balances the tail fins' moment in the turn (docs/identification.md 13.2): it
     # reaches its limit (4.5 deg, SPEC 12), 1.7 times its level-trim deflection
     level = trim()
     assert DEFAULT_LIMITS.cavitator_angle_max == pytest.approx(np.deg2rad(4.5), rel=1e-15)

@@ -1,10 +1,10 @@
 """
 The maneuver model's one calibrated scalar and its predictions (SPEC sections 10-12;
-docs/model.md, sections 5 and 13.5).
+docs/model.md 5, docs/identification.md 13.5).
 
 The memory-rotation limit is calibrated on the nominal turn alone; the cavitator limit is the
 reference's 4.5 deg. The other four published turn times are predictions: the integration tier
-checks them against the table of docs/model.md 13.5 and the signs of the two design changes.
+checks them against the table of docs/identification.md 13.5 and the two changes' signs.
 The slow checks show that the calibrated value brackets its target (a 3 % step either side puts
 the target between the two times) and re-run the calibration.
 """
@@ -19,7 +19,7 @@ from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS as LIM
 from scmdao.maneuver.reference_designs import REFERENCE_DESIGNS, reference_design
 from scmdao.maneuver.solve import maneuver
 
-#: scmdao's error against the reference at each design (docs/model.md 13.5), in percent.
+#: scmdao's error against the reference at each design (docs/identification.md 13.5), in percent.
 PREDICTED_ERROR = {'A1': +5.8, 'B_active': -7.5, 'A2': -7.2, 'C_active': -18.0}
 
 

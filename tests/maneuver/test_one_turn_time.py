@@ -6,7 +6,7 @@ Maneuver component evaluated at the end of different paths (a chain of six desig
 nominal, and one step from each of three neighbours) returns the value of one cold solve, and
 five cold starts find the same minimum within 0.2 %. (With warm starts, the chain from the
 nominal ended at the reference's A1 design 2.1 % faster than every cold start, on another local
-minimum; docs/model.md 12.4.)
+minimum; docs/solver_notes.md 12.5.)
 """
 
 import json
