@@ -48,7 +48,7 @@ START_LOAD_FACTORS = (1.5, 2.0, 1.2)
 FALLBACK_LOAD_FACTORS = (2.5, 3.0)
 #: Converged cold starts whose fastest is the answer: the first alone was more than 0.2 % slower
 #: than the fastest of all five guesses at 2 of 33 designs (0.61 % and 0.29 %), the faster of two
-#: at none (`benchmarks/cold_start_order.py`, docs/solver_notes.md 12.4).
+#: at none (docs/solver_notes.md 12.4).
 DEFAULT_STARTS = 2
 #: Default bound on the wall time of one `maneuver` call (s): None, no bound (counts bound the
 #: work; a time bound would let the machine's speed decide which starts are tried).
