@@ -1,14 +1,15 @@
 """
 SIGINT and SIGTERM stop a run between solver iterations, and no interrupted solve yields a number.
 
-CasADi checks for signals inside its solvers (IPOPT's intermediate callback runs Python's signal
-handlers) and, when a handler raises, stops the solve and *returns* a result with the status
+CasADi runs Python's signal handlers inside its solvers (in IPOPT's intermediate callback) and,
+when a handler raises, stops the solve and *returns* a result with the status
 ``NonIpopt_Exception_Thrown`` after printing ``KeyboardInterruptException``: the exception is
 swallowed and the run would go on with the interrupted result. `interruptible` therefore
 
-- installs handlers for SIGINT and SIGTERM that record the signal and raise: outside a CasADi
-  call they raise `RunInterrupted` at once; inside one they raise an internal exception that makes
-  CasADi stop its solver within an iteration;
+- installs handlers for SIGINT and SIGTERM that record the signal: outside a CasADi call they
+  raise `RunInterrupted` at once; inside one they let the call go on, and IPOPT stops at the end of
+  its iteration because its iteration callback sees the signal (`scmdao.core.solver_stop`, the
+  supported way to stop IPOPT: status ``User_Requested_Stop``);
 - wraps every ``casadi.Function`` call while it is active, so that a call made after a signal,
   or one that a signal stopped, raises `RunInterrupted` instead of returning.
 
@@ -58,10 +59,6 @@ class RunInterrupted(BaseException):  # noqa: N818 (an interrupt, like KeyboardI
         return 128 + self.signum
 
 
-class _StopSolver(BaseException):  # noqa: N818
-    """Raised by the handler inside a CasADi call: CasADi stops the solver (and swallows it)."""
-
-
 class _State:
     signum = None  # the first signal received while active
     depth = 0  # CasADi calls in progress
@@ -90,7 +87,7 @@ def _handler(signum, frame):
     if _state.deferred > 0:
         return  # `deferred` raises at the end of its block
     if _state.depth > 0:
-        raise _StopSolver
+        return  # the solver's iteration callback stops it; `_checked_call` raises on its return
     raise RunInterrupted(_state.signum)
 
 
@@ -127,8 +124,6 @@ def _checked_call(self, *args, **kwargs):
     _state.depth += 1
     try:
         out = _original_call(self, *args, **kwargs)
-    except _StopSolver:
-        raise RunInterrupted(_state.signum) from None
     finally:
         _state.depth -= 1
     check()

@@ -11,17 +11,13 @@ What decides a result is bounded by counts, never by time: IPOPT's iteration lim
 (`maneuver_nlp`'s ``max_iter``) and the number of starts. A wall-time bound is there only on
 request, as a guard against a hang (``max_wall_time``: default None, none), across the call's
 warm solve and cold starts. IPOPT's options are fixed when its NLP is built, so the remaining
-time cannot be handed to a solve as an option: in the main thread a timer (``SIGALRM``) stops the
-solve that is running when the budget is spent (CasADi runs Python's signal handlers inside
-IPOPT's iterations, as for SIGINT), and no further start is tried; in other threads the budget is
-checked between solves only. While a solve runs, the call owns ``SIGALRM`` and ``ITIMER_REAL`` (a
-caller's timer is cancelled, its handler restored). A call that runs out of time raises
+time cannot be handed to a solve as an option: the solve's iteration callback
+(`scmdao.core.solver_stop.deadline`, in any thread) stops it at the first IPOPT iteration that
+ends past the budget, and no further start is tried. A call that runs out of time raises
 `ManeuverError` saying so, even if a start had converged before: which starts finish in time
 depends on the machine, and the answer must not.
 """
 
-import signal
-import threading
 import time
 from functools import lru_cache
 
@@ -29,6 +25,7 @@ import numpy as np
 
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
 from scmdao.core.errors import integer, number
+from scmdao.core.solver_stop import deadline
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS
 from scmdao.geometry.design import Design, make_design
 from scmdao.maneuver import DEFAULT_INTERVALS
@@ -133,10 +130,6 @@ def _level_trim(d, env, opts, limits, warm_start, level_guess=None):
     )
 
 
-class _BudgetSpent(BaseException):  # noqa: N818 (raised into IPOPT by the timer, like SIGINT)
-    """The wall-time budget of a `maneuver` call is spent: stop the running IPOPT solve."""
-
-
 class _Budget:
     """The wall time left to one `maneuver` call."""
 
@@ -144,7 +137,6 @@ class _Budget:
         self.seconds = np.inf if seconds is None else seconds
         self.t0 = time.perf_counter()
         self.hit = False  # the budget is spent
-        self.stopped = False  # and a solve was stopped for it
 
     def left(self):
         return self.seconds - (time.perf_counter() - self.t0)
@@ -157,59 +149,20 @@ def _solve_within(budget, nlp, *args, **kwargs):
     """
     ``nlp.solve(*args, **kwargs)`` stopped when the budget is spent; None if none was left.
 
-    The timer's handler raises only while IPOPT runs (the signal arrives in the frame of
-    ``casadi.Function.call``, called by ``nlp.solve``, perhaps through `scmdao.core.interrupt`'s
-    wrapper):
-    CasADi then stops IPOPT and returns its point, which is marked failed. Arriving anywhere
-    else, the handler looks again 50 ms later.
+    The solve's iteration callback stops IPOPT at the end of the first iteration past the budget
+    (status ``User_Requested_Stop``: a failed result).
     """
     left = budget.left()
     if left <= 0.0:
         budget.hit = True
         return None
-    if not np.isfinite(left):  # no bound: no timer
+    if not np.isfinite(left):  # no bound
         return nlp.solve(*args, **kwargs)
-    if threading.current_thread() is not threading.main_thread():
+    with deadline(budget.t0 + budget.seconds) as end:
         result = nlp.solve(*args, **kwargs)
-        if budget.left() <= 0.0:
-            budget.hit = True
-        return result
-    from scmdao.core import interrupt
-
-    solve_code = type(nlp).solve.__code__
-    wrapper_code = interrupt._checked_call.__code__
-
-    armed = [True]
-
-    def on_alarm(signum, frame):
-        if not armed[0]:  # delivered just as the solve returned: nothing to stop, no re-arming
-            return
-        budget.hit = True
-        f = frame
-        # up through CasADi's Function.call and __call__ (and the interrupt wrapper) only
-        while f is not None and f.f_code is not solve_code:
-            if f.f_code is not wrapper_code and 'casadi' not in f.f_code.co_filename:
-                break
-            f = f.f_back
-        if f is not None and f.f_code is solve_code:
-            budget.stopped = True
-            raise _BudgetSpent
-        signal.setitimer(signal.ITIMER_REAL, 0.05)
-
-    old = signal.signal(signal.SIGALRM, on_alarm)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, left)
-        try:
-            result = nlp.solve(*args, **kwargs)
-        finally:
-            armed[0] = False
-            signal.setitimer(signal.ITIMER_REAL, 0.0)
-    except _BudgetSpent:  # raised out of the solver call, not swallowed by CasADi
-        return None
-    finally:
-        signal.signal(signal.SIGALRM, old)
-    if budget.stopped:
-        result.success = False  # stopped by the timer: not a converged solve
+    # a solve stopped by the budget (status User_Requested_Stop), or one that ended past it: the
+    # call stops (no result is an answer once the budget is spent)
+    budget.hit = end.reached or budget.left() <= 0.0
     return result
 
 
@@ -275,8 +228,9 @@ def maneuver(
         A guard against a hang (s), None (default) for none: the warm solve, the trims and
         every cold start together; the first call for a problem structure also builds its NLP
         (cached), which the bound does not count. When it is spent the running solve is
-        stopped, no further start is tried, and the call raises (a start that converged
-        before is not returned: the answer must not depend on the machine's speed).
+        stopped at the end of its IPOPT iteration, no further start is tried, and the call
+        raises (a start that converged before is not returned: the answer must not depend on
+        the machine's speed).
     level_guess : array_like or None
         The 15 unknowns of a level trim of this design (in ``TRIM_UNKNOWNS`` order), for
         instance the study's own: tried as a start of the maneuver's level trim when the default

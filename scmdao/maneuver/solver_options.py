@@ -1,5 +1,7 @@
 """IPOPT options of the maneuver NLP: one set for cold starts, one for primal-dual warm starts."""
 
+from scmdao.core.solver_stop import stop_option
+
 #: IPOPT iteration limit of a cold start: on the 40 seeded designs of
 #: benchmarks/bench_cold_solves.py every converged start needed fewer, except one start of one
 #: design (389) whose answer another start matched to 1 %; a start that wanders longer is
@@ -50,6 +52,8 @@ def solver_options(max_iter, max_wall_time, ipopt_options=None):
         'ipopt.mu_strategy': 'adaptive',
         'ipopt.linear_solver': 'mumps',
         'calc_lam_p': True,
+        # a signal, or the wall-time budget of a `maneuver` call, stops IPOPT at an iteration's end
+        **stop_option(),
     }
     if max_wall_time is not None:
         base['ipopt.max_wall_time'] = float(max_wall_time)

@@ -19,6 +19,7 @@ from scmdao.config.limits import DEFAULT_LIMITS, PLANING_DEPTH_RATIO, ControlLim
 from scmdao.config.model_options import DEFAULT_OPTIONS, ModelOptions
 from scmdao.core.arguments import boolean, instance, optional_number, vector
 from scmdao.core.errors import number
+from scmdao.core.solver_stop import stop_option
 from scmdao.core.threads import after_ipopt_loaded
 from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import (
@@ -132,6 +133,7 @@ def _build_trim_nlp(env, opts, limits, constrained, names):
             'ipopt.constr_viol_tol': 1e-12,
             'ipopt.max_iter': 300,
             'ipopt.mu_strategy': 'adaptive',
+            **stop_option(),  # a signal stops IPOPT at the end of an iteration
         },
     )
     after_ipopt_loaded()
