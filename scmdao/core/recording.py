@@ -723,7 +723,7 @@ def _check_metadata(meta, what):
         con.close()
 
 
-def open_reader(path, what='recorder file'):
+def open_reader(path, what='recorder file', pre_load=True):
     """
     ``om.CaseReader`` of a recorder file, once `validate_recorder` has found it safe.
 
@@ -735,6 +735,10 @@ def open_reader(path, what='recorder file'):
         One recorder file (a serial run's, or one rank's).
     what : str
         How to name the file in messages.
+    pre_load : bool
+        Read every case when the file is opened (OpenMDAO's default, the fastest way to read
+        them all); False reads a case when it is asked for, what reading a few of a long run's
+        costs (its last design: 0.04 s where reading 2,253 cases first took 30 s).
 
     Returns
     -------
@@ -750,7 +754,7 @@ def open_reader(path, what='recorder file'):
 
     validate_recorder(path, what)
     try:
-        return om.CaseReader(str(path))
+        return om.CaseReader(str(path), pre_load=pre_load)
     except Exception as err:
         raise InputError(
             f'{what} {str(path)!r} is not a readable recorder file ({type(err).__name__}: '

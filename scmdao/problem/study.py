@@ -418,7 +418,7 @@ def write_n2(prob, n2_dir, name):
 
 def _last_recorded_design(path):
     """The design variables of the last successful driver case in a recorder file."""
-    cr = open_reader(path, '--resume')
+    cr = open_reader(path, '--resume', pre_load=False)  # the last cases only, not all of them
     names = cr.list_cases('driver', recurse=False, out_stream=None)
     for name in reversed(names):
         case = cr.get_case(name)
