@@ -80,12 +80,12 @@ from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP, ManeuverRe
 from scmdao.maps.driver import MapDriver
 from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.maps.model import MapError
-from scmdao.maps.trim_solve_comp import TrimSolve
 from scmdao.performance.breguet import BreguetRange
 from scmdao.problem.case import Case, CaseError, case_from_dict, load_case
 from scmdao.problem.progress import ProgressRecorder
 from scmdao.trim.solve import TrimError, TrimResult, trim
 from scmdao.trim.trim_comp import Trim
+from scmdao.trim.trim_solve_comp import TrimSolve
 
 __all__ = [
     'InputError',

@@ -26,9 +26,9 @@ from scmdao.geometry.design import DESIGN_INPUTS
 from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.maneuver.maneuver_comp import Maneuver
 from scmdao.maneuver.solve import DEFAULT_INTERVALS
-from scmdao.maps.trim_solve_comp import TrimSolve
 from scmdao.performance.breguet import BreguetRange
 from scmdao.trim.trim_comp import Trim
+from scmdao.trim.trim_solve_comp import TrimSolve
 
 #: Heading change of the maneuver of a case whose maneuver does not give one (deg).
 DEFAULT_HEADING_CHANGE = 40.0

@@ -14,10 +14,10 @@ from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.maps.model import MapError, map_grid
 from scmdao.maps.reader import read_map
 from scmdao.maps.run import run_map
-from scmdao.maps.trim_solve_comp import TrimSolve
 from scmdao.problem.case import load_case
 from scmdao.trim.residuals import initial_guess
 from scmdao.trim.solve import _X_SCALE, PARAMETER_NAMES, _design_params, _trim_nlp
+from scmdao.trim.trim_solve_comp import TrimSolve
 from tests.partials import check_component_partials
 
 NOMINAL = nominal_design()
