@@ -131,9 +131,12 @@ def test_c_active_reads_as_the_model(problems):
     assert root['nodes'][0]['name'] == 'RandomRestart (SLSQP)'
     edges = _edges(data)
     assert edges[('geometry', 'cavity')] == ['afterbody_x']
-    for trim in ('level_trim', 'turn_trim', 'maneuver'):
+    for trim in ('level_trim', 'turn_trim'):
         assert edges[('geometry', trim)] == ['mass', 'x_cm', 'inertia_axial', 'inertia_transverse']
         assert edges[('cavity', trim)] == ['cavitation_number']
+    # the maneuver's NLP takes the design and evaluates its mass and cavity itself: no coupling
+    assert ('geometry', 'maneuver') not in edges and ('cavity', 'maneuver') not in edges
+    assert 'fin_span' in edges[(DRIVER, 'maneuver')]
     assert edges[('geometry', 'performance')] == ['mass']
     assert edges[('performance', DRIVER)] == ['range']
     assert edges[('maneuver', DRIVER)] == ['maneuver_time']

@@ -14,11 +14,14 @@ design a warm chain from the nominal ends at 4.604 s, every cold start at 4.703 
 make the constraint's value, and so the optimum, depend on the path the driver took
 (docs/model.md 12.4). ``warm_start=True`` is kept for exploration where speed matters more.
 
-The NLP's parameters are the design, so the optimal control problem evaluates the mass model
-and the cavity inside (its -lam_p are total derivatives through them). With the option
-``couplings`` (which `build_model` sets) the mass properties and the cavitation number are
-inputs all the same, connected from the geometry and cavity components: the component checks
-them against its internal evaluation (`scmdao.trim.couplings`), and their partials are zero.
+The inputs are the design variables and fixed parameters alone, not the mass properties and the
+cavitation number that the geometry and cavity components compute: the NLP's parameters are the
+design, and the optimal control problem evaluates the mass model and the cavity inside, by the
+same functions (`scmdao.geometry.mass.mass_moments`, `scmdao.cavity.cavity.cavitation_number`),
+so that its -lam_p are total derivatives through them. Taking the couplings as inputs would
+draw, in the N2 and the XDSM, a data path that neither the value nor the derivatives follow
+(their partials would be zero); that both evaluations agree is checked by the tests of the
+model graph (tests/problem/test_model_graph.py).
 """
 
 import numpy as np
@@ -28,9 +31,8 @@ from scmdao.config import registry
 from scmdao.config.options import declare_environment, declare_model_options
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
-from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 from scmdao.maneuver.transcription import ManeuverError
-from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch, declare_couplings
+from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 
 _NOM = nominal_design()
 #: How many recent solves the component keeps, to answer a design it has just solved again:
@@ -94,7 +96,6 @@ class Maneuver(om.ExplicitComponent):
         )
         declare_environment(self.options)
         declare_model_options(self.options)
-        declare_couplings(self.options)
         self.options.declare(
             'level_trim_guess',
             types=bool,
@@ -114,7 +115,6 @@ class Maneuver(om.ExplicitComponent):
         """Declare inputs and outputs."""
         for n, (units, desc) in _INPUTS.items():
             self.add_input(n, val=_NOM[n], units=units, desc=desc)
-        add_coupling_inputs(self)
         if self.options['level_trim_guess']:
             for q in registry.TRIM_UNKNOWNS:
                 self.add_input(
@@ -172,19 +172,6 @@ class Maneuver(om.ExplicitComponent):
             outputs.set_val(np.nan)
             return
         vals = self._values(inputs)
-        try:
-            bad = coupling_mismatch(self, vals, self.options['environment'], inputs)
-        except ValueError as err:
-            # a design the geometry cannot realize (a fin root ahead of the cone, say): a sample
-            # or an optimizer's step may reach it, and it is a failed analysis, not bad input
-            outputs.set_val(np.nan)
-            raise om.AnalysisError(f'{self.msginfo}: {err}') from None
-        if bad:
-            outputs.set_val(np.nan)
-            raise om.AnalysisError(
-                f'{self.msginfo}: connected (value, internal value) {bad} differ from the '
-                f"maneuver's own mass and cavity model of design {vals}"
-            )
         # a design solved a moment ago, the last one included (OpenMDAO re-runs every component
         # of the model, e.g. for finite differences on other variables), is not solved again;
         # to 12 significant digits: finite differences come back to their base point with a

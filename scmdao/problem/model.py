@@ -5,13 +5,19 @@ The model graph of a case, shared by the study and the maps.
 
     design -> geometry -> cavity -> level_trim [-> turn_trim] -> performance (range)
                   |          |                                [-> maneuver (T_mocp)]
-                  +----------+--> mass properties and cavitation number into every trim and
-                                  into the maneuver
+                  +----------+--> mass properties and cavitation number into the study's trims
 
 Every design variable and fixed parameter is promoted under its physical name, and so are the
 coupling variables of `scmdao.config.registry.COUPLINGS` (``mass``, ``x_cm``, ``inertia_*``,
 ``cavitation_number``): OpenMDAO connects them from the geometry and cavity components to the
-trims and the maneuver and chains their partials.
+study's trims (`Trim`, whose residuals take them as inputs) and chains their partials.
+
+The components that solve an NLP of their own, the maneuver (`Maneuver`) and the trims of a map
+(`TrimSolve`), take the design alone: their NLPs evaluate the mass model and the cavity inside,
+by the functions of the geometry and cavity components, and their derivatives with respect to
+the design are total derivatives through them. No coupling is drawn into them, since no value or
+derivative flows along one (tests/problem/test_model_graph.py checks that both evaluations
+agree).
 """
 
 import numpy as np
@@ -32,8 +38,8 @@ from scmdao.trim.trim_solve_comp import TrimSolve
 
 #: Heading change of the maneuver of a case whose maneuver does not give one (deg).
 DEFAULT_HEADING_CHANGE = 40.0
-#: The inputs shared by the trims and the maneuver: the design and the coupling variables.
-SHARED_INPUTS = (*DESIGN_INPUTS, *(q.name for q in registry.COUPLINGS))
+#: The inputs of the study's trims (`TrimGroup`): the design and the coupling variables.
+COUPLED_INPUTS = (*DESIGN_INPUTS, *(q.name for q in registry.COUPLINGS))
 
 
 class TrimGroup(om.Group):
@@ -116,16 +122,12 @@ def build_model(
     for group, n in conditions:
         if trims == 'driver':
             comp = TrimGroup(load_factor=n, environment=env, model_options=model_options)
-            model.add_subsystem(group, comp, promotes_inputs=list(SHARED_INPUTS))
+            model.add_subsystem(group, comp, promotes_inputs=list(COUPLED_INPUTS))
         else:
             comp = TrimSolve(
-                load_factor=n,
-                environment=env,
-                model_options=model_options,
-                limits=limits,
-                couplings=True,
+                load_factor=n, environment=env, model_options=model_options, limits=limits
             )
-            model.add_subsystem(group, comp, promotes_inputs=list(SHARED_INPUTS))
+            model.add_subsystem(group, comp, promotes_inputs=list(DESIGN_INPUTS))
     model.add_subsystem(
         'performance', BreguetRange(), promotes_inputs=['speed', 'mass'], promotes_outputs=['range']
     )
@@ -137,12 +139,11 @@ def build_model(
                 heading_change_deg=maneuver.get('heading_change_deg', DEFAULT_HEADING_CHANGE),
                 intervals=maneuver.get('intervals', DEFAULT_INTERVALS),
                 warm_start=warm_start,
-                couplings=True,
                 environment=env,
                 model_options=model_options,
                 level_trim_guess=trims == 'driver',
             ),
-            promotes_inputs=list(SHARED_INPUTS),
+            promotes_inputs=list(DESIGN_INPUTS),
             promotes_outputs=[registry.MANEUVER_TIME.name],
         )
         if trims == 'driver':

@@ -7,10 +7,15 @@ here the trim is solved in the component by the standalone trim NLP (`scmdao.tri
 the lowest thrust under the residuals and the control limits only, so that the configurational
 quantities S22 to S25 are reported (and can be drawn as boundaries) also where they are violated.
 
-The NLP's parameters are the design, so it evaluates the mass model and the cavity inside. With
-the option ``couplings`` (which `build_model` sets) the mass properties and the cavitation
-number are inputs all the same, connected from the geometry and cavity components and checked
-against the internal evaluation (`scmdao.trim.couplings`).
+The inputs are the design variables and fixed parameters alone, not the mass properties and the
+cavitation number that the geometry and cavity components compute: the NLP's parameters are the
+design, and it evaluates the mass model and the cavity inside, by the same functions
+(`scmdao.geometry.mass.mass_moments`, `scmdao.cavity.cavity.cavitation_number`), so that its
+finite-difference partials with respect to the design are total derivatives through them.
+Taking the couplings as inputs would draw, in the N2 and the XDSM, a data path that neither the
+value nor the derivatives follow (their partials would be zero); that both evaluations agree is
+checked by the tests of the model graph (tests/problem/test_model_graph.py). The study's trims
+(`scmdao.trim.trim_comp.Trim`) do take the couplings as inputs of their residuals.
 """
 
 import numpy as np
@@ -24,7 +29,6 @@ from scmdao.config.options import (
     declare_model_options,
 )
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
-from scmdao.trim.couplings import add_coupling_inputs, coupling_mismatch, declare_couplings
 from scmdao.trim.residuals import TRIM_SLICES
 from scmdao.trim.solve import feasible_or_unconstrained_trim
 from scmdao.trim.trim_comp import TRIM_INPUTS
@@ -73,13 +77,11 @@ class TrimSolve(om.ExplicitComponent):
         declare_environment(self.options)
         declare_model_options(self.options)
         declare_control_limits(self.options)
-        declare_couplings(self.options)
 
     def setup(self):
         """Declare inputs and outputs."""
         for n, (units, desc) in DESIGN_INPUTS.items():
             self.add_input(n, val=_NOM[n], units=units, desc=desc)
-        add_coupling_inputs(self)
         for n, (size, units, desc) in trim_solution().items():
             self.add_output(n, val=np.zeros(size), units=units, desc=desc)
         self.add_output('trim_residual_norm', val=0.0, desc='norm of the 13 trim residuals')
@@ -110,15 +112,6 @@ class TrimSolve(om.ExplicitComponent):
         outputs.set_val(np.nan)
         design = {n: float(inputs[n][0]) for n in DESIGN_INPUTS}
         n = self.options['load_factor']
-        try:
-            bad = coupling_mismatch(self, design, self.options['environment'], inputs)
-        except ValueError as err:  # a design the geometry cannot realize: a failed analysis
-            raise om.AnalysisError(f'{self.msginfo}: {err}') from None
-        if bad:
-            raise om.AnalysisError(
-                f'{self.msginfo}: connected (value, internal value) {bad} differ from the '
-                f"trim's own mass and cavity model of design {design}"
-            )
         try:
             # the lowest-thrust trim that meets S22-S25 where one exists; else the lowest-thrust
             # trim within the control limits alone, with its violations reported

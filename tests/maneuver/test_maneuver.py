@@ -10,8 +10,8 @@ import pytest
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.maneuver_comp import Maneuver
-from scmdao.maneuver.solve import maneuver
 from scmdao.maneuver.transcription import ManeuverError
+from scmdao.maneuver.solve import maneuver
 from scmdao.trim.solve import trim
 from tests.partials import check_component_partials
 
@@ -255,12 +255,11 @@ def test_partials_at_inputs_not_computed_solve_there_and_leave_the_outputs():
     assert float(prob.get_val('maneuver_time')[0]) == t_nominal  # the outputs stay as they were
 
 
-@pytest.mark.parametrize('couplings', [False, True])
-def test_component_fails_the_analysis_of_a_design_the_geometry_cannot_realize(couplings):
+def test_component_fails_the_analysis_of_a_design_the_geometry_cannot_realize():
     # a fin root ahead of the cone (fin_root_x < cone_length): a sampled or stepped design may
     # reach it inside a study; it is a failed analysis (recorded), never bad input that stops it
     prob = om.Problem(reports=False)
-    prob.model.add_subsystem('m', Maneuver(couplings=couplings), promotes=['*'])
+    prob.model.add_subsystem('m', Maneuver(), promotes=['*'])
     prob.setup()
     prob.set_val('fin_root_x', 1.0)
     with pytest.raises(om.AnalysisError, match="'fin_root_x' = 1.0 m is outside"):

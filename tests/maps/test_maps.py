@@ -198,10 +198,9 @@ def test_an_incomplete_map_is_refused(small_map, tmp_path):
         read_map(tmp_path / 'cases.sql')
 
 
-@pytest.mark.parametrize('couplings', [False, True])
-def test_trim_solve_fails_the_analysis_of_a_design_the_geometry_cannot_realize(couplings):
+def test_trim_solve_fails_the_analysis_of_a_design_the_geometry_cannot_realize():
     prob = om.Problem(reports=False)
-    prob.model.add_subsystem('trim', TrimSolve(couplings=couplings), promotes=['*'])
+    prob.model.add_subsystem('trim', TrimSolve(), promotes=['*'])
     prob.setup()
     prob.set_val('fin_root_x', 1.0)  # ahead of the cone: not realizable
     with pytest.raises(om.AnalysisError, match="'fin_root_x' = 1.0 m is outside"):
