@@ -58,9 +58,10 @@ from scmdao.dynamics.vehicle import Vehicle
 from scmdao.geometry.design import make_design
 from scmdao.maneuver.collocation import interval_function
 from scmdao.maneuver.end_trims import final_heading_row, trim_rows
+from scmdao.maneuver.objective import CONTROL_SMOOTHING
 from scmdao.maneuver.path_grid import path_bounds, path_function, path_rows
 from scmdao.maneuver.scaling import TIME_SCALE, U_SCALE, Y_SCALE
-from scmdao.maneuver.transcription import CONTROL_SMOOTHING, PARAMETER_NAMES, ManeuverNLP
+from scmdao.maneuver.transcription import PARAMETER_NAMES, ManeuverNLP
 from scmdao.trim.solve import trim
 
 # gfortran (MUMPS's printing) writes its standard output unbuffered, so that what a solve prints

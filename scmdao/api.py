@@ -75,8 +75,9 @@ from scmdao.geometry.geometry_comp import GeometryMass
 from scmdao.geometry.mass import MassProperties
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
 from scmdao.maneuver.maneuver_comp import Maneuver
+from scmdao.maneuver.result import ManeuverError, ManeuverResult
 from scmdao.maneuver.solve import maneuver, maneuver_nlp
-from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP, ManeuverResult
+from scmdao.maneuver.transcription import ManeuverNLP
 from scmdao.maps.driver import MapDriver
 from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.maps.model import MapError

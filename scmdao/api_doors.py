@@ -64,7 +64,7 @@ def _controls(key, value):
 
 
 def _result(key, value):
-    from scmdao.maneuver.transcription import ManeuverResult
+    from scmdao.maneuver.result import ManeuverResult
 
     return instance(key, value, ManeuverResult)
 

@@ -62,7 +62,7 @@ def maneuver_arguments(
     InputError
         On the first argument that ``maneuver`` cannot use, naming it and what is allowed.
     """
-    from scmdao.maneuver.transcription import ManeuverResult
+    from scmdao.maneuver.result import ManeuverResult
 
     design_or_none('design', design)
     optional_number('speed', speed, positive=True)

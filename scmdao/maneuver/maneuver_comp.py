@@ -31,7 +31,7 @@ from scmdao.config import registry
 from scmdao.config.options import declare_environment, declare_model_options
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS, ManeuverLimits
-from scmdao.maneuver.transcription import ManeuverError
+from scmdao.maneuver.result import ManeuverError
 from scmdao.maneuver.solve import DEFAULT_INTERVALS, maneuver
 
 _NOM = nominal_design()

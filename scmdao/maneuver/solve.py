@@ -31,7 +31,8 @@ from scmdao.geometry.design import Design, make_design
 from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.arguments import maneuver_arguments, nlp_arguments
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
-from scmdao.maneuver.transcription import ManeuverError, ManeuverNLP
+from scmdao.maneuver.result import ManeuverError
+from scmdao.maneuver.transcription import ManeuverNLP
 from scmdao.trim.solve import TrimError, trim
 
 #: Load factors of the steady-turn trims used as cold-start guesses, in the order tried. On 60

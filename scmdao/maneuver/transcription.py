@@ -16,23 +16,21 @@ every p-dependent limit is a constraint g(x, p), never a bound: the envelope the
 dT*/dp = -lam_p from the same solve (CasADi's ``calc_lam_p``).
 
 `ManeuverNLP` composes the pieces, each in its own module: the layout and scaling of the
-decision vector (`scaling`), the collocation rows (`collocation`), the path rows at the path
-points (`path_grid`, on the table of `path`), the end trims and end states (`end_trims`), the
-bounds (`bounds`), IPOPT's options (`solver_options`) and the report of the binding limits
-(`activity`).
+decision vector (`scaling`), the objective (`objective`), the collocation rows (`collocation`),
+the path rows at the path points (`path_grid`, on the table of `path`), the end trims and end
+states (`end_trims`), the bounds (`bounds`), the way IPOPT's derivatives are evaluated
+(`derivatives`), IPOPT's options (`solver_options`), the starting points (`guesses`), the result
+of a solve (`result`) and the report of the binding limits (`activity`).
 """
 
-import os
 import time
-from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
 from scmdao.cavity.environment import DEFAULT_ENVIRONMENT
-from scmdao.core.block_nlp import BlockDerivatives
 from scmdao.core.threads import after_ipopt_loaded
-from scmdao.dynamics.states import CONTROL_NAMES, N_STATES, STATE_INDEX, STATE_NAMES
+from scmdao.dynamics.states import CONTROL_NAMES, STATE_NAMES
 from scmdao.dynamics.vehicle import DEFAULT_OPTIONS, Vehicle
 from scmdao.geometry.design import DESIGN_VARIABLES, FIXED_PARAMETERS
 from scmdao.maneuver import DEFAULT_INTERVALS
@@ -45,49 +43,24 @@ from scmdao.maneuver.blocks import (
 )
 from scmdao.maneuver.bounds import decision_bounds
 from scmdao.maneuver.collocation import collocation_constraints, interval_function
-from scmdao.maneuver.end_trims import (
-    END_TRIM_RESIDUALS,
-    final_heading_row,
-    trim_controls,
-    trim_rows,
-    trim_states,
-)
+from scmdao.maneuver.derivatives import block_nlp, derivatives_mode
+from scmdao.maneuver.end_trims import END_TRIM_RESIDUALS, final_heading_row, trim_rows
+from scmdao.maneuver.guesses import cold_start, predicted_start
 from scmdao.maneuver.limits import DEFAULT_MANEUVER_LIMITS
 from scmdao.maneuver.mesh import GRID_CLUSTERING, node_fractions
+from scmdao.maneuver.objective import CONTROL_SMOOTHING, control_variation
 from scmdao.maneuver.path import margins, path_constraints, violation
 from scmdao.maneuver.path_grid import path_bounds, path_function, path_points, path_rows, path_times
-from scmdao.maneuver.scaling import TIME_SCALE, TRIM_RESIDUAL_SCALE, U_SCALE, DecisionLayout
+from scmdao.maneuver.result import ManeuverError, ManeuverResult
+from scmdao.maneuver.scaling import TIME_SCALE, TRIM_RESIDUAL_SCALE, DecisionLayout
 from scmdao.maneuver.solver_options import solver_options
+
+#: What this module gives: the NLP, and with it `ManeuverError` and `ManeuverResult` (defined in
+#: `scmdao.maneuver.result`), what its solves give.
+__all__ = ['PARAMETER_NAMES', 'ManeuverError', 'ManeuverNLP', 'ManeuverResult']
 
 #: Parameters of the maneuver NLP, in order.
 PARAMETER_NAMES = (*DESIGN_VARIABLES, *FIXED_PARAMETERS, 'heading_change')
-
-#: Weight of the control-variation penalty added to T / (10 s) in the NLP objective. The
-#: minimum-time problem has singular arcs on which piecewise-constant controls chatter; this
-#: tiny penalty picks the smoothest of the near-optimal controls. It moves T* by about 4e-6
-#: relative on the nominal vehicle (docs/model.md, "Maneuver").
-CONTROL_SMOOTHING = 1e-5
-
-#: The states scaled with the design speed by `ManeuverNLP.predict` (positions and velocities).
-_SPEED_SCALED_STATES = ('x', 'y', 'u', 'v', 'w')
-
-
-def control_variation(controls):
-    """
-    Mean squared variation of the scaled controls between intervals (the smoothing penalty).
-
-    Parameters
-    ----------
-    controls : SX
-        Controls of the intervals, (N_CONTROLS, N), physical units.
-
-    Returns
-    -------
-    SX
-        sum over controls and interval pairs of ((u_{i+1} - u_i) / scale)^2, over N.
-    """
-    du = controls[:, 1:] - controls[:, :-1]
-    return ca.sum1(ca.sum2((du / U_SCALE[:, None]) ** 2)) / controls.shape[1]
 
 
 def _stack(blocks):
@@ -97,115 +70,6 @@ def _stack(blocks):
         rows[name] = slice(start, start + block.shape[0])
         start += block.shape[0]
     return ca.vertcat(*blocks.values()), rows
-
-
-#: The ways of evaluating the NLP's derivatives (`ManeuverNLP`'s ``derivatives``).
-DERIVATIVES = ('compiled', 'mapped', 'expanded')
-
-
-def _derivatives(name):
-    """The derivatives asked for, with 'auto' read from the environment."""
-    if name == 'auto':
-        name = os.environ.get('SCMDAO_MANEUVER_DERIVATIVES', 'compiled')
-    if name not in DERIVATIVES:
-        raise ValueError(f"derivatives = {name!r} must be one of {DERIVATIVES} or 'auto'")
-    return name
-
-
-class ManeuverError(RuntimeError):
-    """The maneuver NLP failed; the message carries IPOPT's status and the design."""
-
-
-@dataclass
-class ManeuverResult:
-    """
-    A solved minimum-time maneuver.
-
-    Attributes
-    ----------
-    success : bool
-        IPOPT converged (``Solve_Succeeded`` or ``Solved_To_Acceptable_Level``).
-    status : str
-        IPOPT's return status.
-    time : float
-        Final time T (s).
-    objective : float
-        The NLP objective J = T + (regularization), in s; its design derivatives are
-        `sensitivity` (exact, by the envelope theorem). J - T is about 1e-5 s.
-    iterations : int
-        IPOPT iterations.
-    solve_time : float
-        Wall time of the solve (s).
-    t : ndarray
-        Node times (N + 1,) (s).
-    states : dict
-        State name -> node values (N + 1,), SI units.
-    controls : dict
-        Control name -> interval values (N,), SI units.
-    start_controls, end_controls : dict
-        Controls of the initial and final trims.
-    margins : dict
-        Path-constraint values at the path points (start, interval midpoints, end; times in
-        ``path_t``): ``fin_immersion`` (4, N + 2) (>= 0), ``cavity_clearance`` (<= 0),
-        ``planing_margin`` (<= 0), ``planing_depth`` (m).
-    trim_residual_norm : tuple
-        Norms of the initial and final trim residuals.
-    sensitivity : dict
-        dT*/dp for every NLP parameter (s per SI unit), from -lam_p.
-    vector : ndarray
-        The NLP solution (for warm starts).
-    multipliers : tuple
-        ``(lam_x, lam_g)`` of the solution (for warm starts).
-    path_t : ndarray
-        Times of the path-constraint points (s).
-    node_margins : dict
-        The same path quantities evaluated at the grid nodes (N + 1).
-    parameters : ndarray
-        The NLP parameters of the solve (design and heading change).
-    path_violation, node_violation : float
-        Worst violation (>= 0; 0 when all hold) of the path constraints at the path points
-        (where they are imposed) and at the nodes, in the units of `maneuver.path`.
-    iterations_total : int
-        IPOPT iterations over every start tried.
-    limits : dict
-        Every documented limit with the extreme value reached and its multiplier
-        (`ManeuverNLP.limit_activity`): which limits bind.
-    margins_by_row : ndarray
-        Values of the path constraints (rows in `scmdao.maneuver.path.path_constraints` order)
-        at the path points, physical units.
-    """
-
-    success: bool
-    status: str
-    time: float
-    objective: float
-    iterations: int
-    solve_time: float
-    t: np.ndarray
-    states: dict
-    controls: dict
-    start_controls: dict
-    end_controls: dict
-    margins: dict
-    trim_residual_norm: tuple
-    sensitivity: dict
-    vector: np.ndarray = field(repr=False, default=None)
-    multipliers: tuple = field(repr=False, default=None)
-    path_t: np.ndarray = field(repr=False, default=None)
-    node_margins: dict = field(repr=False, default=None)
-    parameters: np.ndarray = field(repr=False, default=None)
-    path_violation: float = 0.0
-    node_violation: float = 0.0
-    iterations_total: int = 0
-    margins_by_row: np.ndarray = field(repr=False, default=None)
-    limits: dict = field(repr=False, default=None)
-
-    def min_margin(self):
-        """Worst path-constraint margin (m; >= 0 when every path constraint holds)."""
-        m = self.margins
-        return float(
-            min(m['fin_immersion'].min(), -m['cavity_clearance'].max(), -m['planing_margin'].max())
-        )
 
 
 class ManeuverNLP:
@@ -323,33 +187,12 @@ class ManeuverNLP:
         nlp = {'x': x, 'p': p, 'f': f_obj, 'g': g}
         cold, warm = solver_options(max_iter, max_wall_time, ipopt_options)
         t0 = time.perf_counter()
-        self.derivatives = _derivatives(derivatives)
+        self.derivatives = derivatives_mode(derivatives)
         if self.derivatives != 'expanded':
             blocks = self._blocks(veh, p, speed, scheme, interval)
-            hf = ca.Function('objective_hessian', [x], [ca.hessian(f_obj, x)[0]])(0.0)
-            der = BlockDerivatives(
-                blocks,
-                layout.size,
-                p.shape[0],
-                hf.sparse(),
-                'scmdao_maneuver',
-                compile=self.derivatives == 'compiled',
+            nlp, own, self._grad_p_lagrangian, self.derivatives = block_nlp(
+                x, p, f_obj, g.shape[0], blocks, compile=self.derivatives == 'compiled'
             )
-            self.derivatives = 'compiled' if der.compiled else 'mapped'
-            # IPOPT sees g from the blocks and their assembled derivatives; the envelope
-            # derivatives are grad_p of the Lagrangian at the solution (`_grad_p_lagrangian`),
-            # what calc_lam_p computes from the whole graph
-            xm, pm = ca.MX.sym('x', layout.size), ca.MX.sym('p', p.shape[0])
-            f_mx = ca.Function('objective', [x], [f_obj])(xm)
-            g_mx = der.g_graph(xm, pm)
-            nlp = {'x': xm, 'p': pm, 'f': f_mx, 'g': g_mx}
-            # grad_p of the Lagrangian (the objective does not depend on p): -lam_p, the
-            # envelope derivative, by one reverse sweep through the mapped blocks
-            lam = ca.MX.sym('lam_g', g.shape[0])
-            self._grad_p_lagrangian = ca.Function(
-                'grad_p_lagrangian', [xm, pm, lam], [ca.jtimes(g_mx, pm, lam, True)]
-            )
-            own = {'jac_g': der.jac_g, 'hess_lag': der.hess_lag, 'calc_lam_p': False}
             cold, warm = dict(cold, **own), dict(warm, **own)
         self._nlp, self._warm_options = nlp, warm
         self._cold = ca.nlpsol('maneuver', 'ipopt', nlp, cold)
@@ -392,52 +235,21 @@ class ManeuverNLP:
 
     def initial_guess(self, level_trim, turn_trim, speed, heading_change, time_guess=None):
         """
-        A cold start: level trim at both ends, a steady turn trim in between.
-
-        Parameters
-        ----------
-        level_trim : array_like
-            The 15 unknowns of a level trim at the design speed.
-        turn_trim : array_like
-            The 15 unknowns of a level turn (to port) at the design speed.
-        speed : float
-            V (m/s).
-        heading_change : float
-            chi (rad).
-        time_guess : float or None
-            T (s); default chi over the turn rate of ``turn_trim`` plus 1 s.
+        A cold start within the bounds (`guesses.cold_start`, whose parameters it takes).
 
         Returns
         -------
         ndarray
             The scaled NLP start vector.
         """
-        n = self.intervals
-        level, turn = trim_states(level_trim), trim_states(turn_trim)
-        if time_guess is None:
-            # the turn trim's yaw rate in body axes is R^T (0, 0, Omega)
-            omega = float(np.hypot(turn['q'], turn['r']) or 0.1)
-            time_guess = heading_change / omega + 1.0
-        yaw = heading_change * self.nodes
-        radius = speed * time_guess / heading_change
-        y = np.zeros((N_STATES, n + 1))
-        y[STATE_INDEX['x']] = radius * np.sin(yaw)
-        y[STATE_INDEX['y']] = radius * (1.0 - np.cos(yaw))
-        for k in turn:
-            y[STATE_INDEX[k]] = turn[k]
-            y[STATE_INDEX[k], 0] = y[STATE_INDEX[k], n] = level[k]
-        y[STATE_INDEX['yaw']] = yaw
-        u = np.tile(trim_controls(turn_trim)[:, None], (1, n))
-        u_level = trim_controls(level_trim)
-        x = self.layout.pack(y, u, u_level, u_level, time_guess)
+        x = cold_start(
+            self.layout, self.nodes, level_trim, turn_trim, speed, heading_change, time_guess
+        )
         return np.clip(x, self._lbx, self._ubx)
 
     def predict(self, result, p):
         """
-        A warm-start point for parameters p from a solution at other parameters.
-
-        The trajectory is kept and its speeds and positions are scaled by the ratio of the design
-        speeds (the first-order effect of a speed change on a turn at that speed).
+        A warm-start point for parameters p from a solution at others (`guesses.predicted_start`).
 
         Parameters
         ----------
@@ -451,16 +263,10 @@ class ManeuverNLP:
         ndarray
             The scaled NLP start vector.
         """
-        x = result.vector.copy()
         if result.parameters is None:
-            return x
+            return result.vector.copy()
         k = PARAMETER_NAMES.index('speed')
-        ratio = float(p[k] / result.parameters[k])
-        if ratio != 1.0:
-            y = self.layout.scaled_states(x)
-            y[[STATE_INDEX[s] for s in _SPEED_SCALED_STATES], :] *= ratio
-            x[self.layout.states] = y.ravel(order='F')
-        return x
+        return predicted_start(self.layout, result, float(p[k] / result.parameters[k]))
 
     def solve(self, p, x0, warm=None, fixed_time=None):
         """

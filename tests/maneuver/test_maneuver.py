@@ -10,7 +10,7 @@ import pytest
 from scmdao.dynamics.limits import DEFAULT_LIMITS
 from scmdao.maneuver import DEFAULT_INTERVALS
 from scmdao.maneuver.maneuver_comp import Maneuver
-from scmdao.maneuver.transcription import ManeuverError
+from scmdao.maneuver.result import ManeuverError
 from scmdao.maneuver.solve import maneuver
 from scmdao.trim.solve import trim
 from tests.partials import check_component_partials

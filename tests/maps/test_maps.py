@@ -9,7 +9,7 @@ import pytest
 from scmdao.cli import main
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver import maneuver_comp
-from scmdao.maneuver.transcription import ManeuverError
+from scmdao.maneuver.result import ManeuverError
 from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.maps.model import MapError, map_grid
 from scmdao.maps.reader import read_map
