@@ -215,7 +215,7 @@ def last_recorded_design(path):
     """
     from scmdao.core.recording import open_reader  # (OpenMDAO: not for the lock alone)
 
-    cr = open_reader(path, '--resume')
+    cr = open_reader(path, '--resume', pre_load=False)  # the last cases only, not all of them
     names = cr.list_cases('driver', recurse=False, out_stream=None)
     for name in reversed(names):
         case = cr.get_case(name)

@@ -9,15 +9,15 @@ import pytest
 from scmdao.cli import main
 from scmdao.geometry.design import DESIGN_INPUTS, nominal_design
 from scmdao.maneuver import maneuver_comp
-from scmdao.maneuver.transcription import ManeuverError
+from scmdao.maneuver.result import ManeuverError
 from scmdao.maps.margin_comp import ManeuverMargin
 from scmdao.maps.model import MapError, map_grid
 from scmdao.maps.reader import read_map
 from scmdao.maps.run import run_map
-from scmdao.maps.trim_solve_comp import TrimSolve
 from scmdao.problem.case import load_case
 from scmdao.trim.residuals import initial_guess
 from scmdao.trim.solve import _X_SCALE, PARAMETER_NAMES, _design_params, _trim_nlp
+from scmdao.trim.trim_solve_comp import TrimSolve
 from tests.partials import check_component_partials
 
 NOMINAL = nominal_design()
@@ -198,10 +198,9 @@ def test_an_incomplete_map_is_refused(small_map, tmp_path):
         read_map(tmp_path / 'cases.sql')
 
 
-@pytest.mark.parametrize('couplings', [False, True])
-def test_trim_solve_fails_the_analysis_of_a_design_the_geometry_cannot_realize(couplings):
+def test_trim_solve_fails_the_analysis_of_a_design_the_geometry_cannot_realize():
     prob = om.Problem(reports=False)
-    prob.model.add_subsystem('trim', TrimSolve(couplings=couplings), promotes=['*'])
+    prob.model.add_subsystem('trim', TrimSolve(), promotes=['*'])
     prob.setup()
     prob.set_val('fin_root_x', 1.0)  # ahead of the cone: not realizable
     with pytest.raises(om.AnalysisError, match="'fin_root_x' = 1.0 m is outside"):
