@@ -1,5 +1,7 @@
 """``scmdao run``: a study (its driver, recorder, summary, report and N2), or a case's sweep."""
 
+from pathlib import Path
+
 from scmdao.cli.options import REPORTS_HELP, add_progress_flags, add_yes, display
 from scmdao.core.errors import InputError, writable_dir
 from scmdao.core.paths import default_out
@@ -22,7 +24,11 @@ def setup_parser(parser):
     parser.add_argument('case', help='case file (TOML)')
     parser.add_argument('--out', default=None, help='output directory (default out/<case>)')
     add_progress_flags(parser)
-    parser.add_argument('--n2-dir', default='n2_diagrams', help='directory of the N2 diagram')
+    parser.add_argument(
+        '--n2-dir',
+        default=None,
+        help='directory of the N2 diagram (default DIR/n2_diagrams, inside the output directory)',
+    )
     parser.add_argument(
         '--resume',
         action='store_true',
@@ -49,8 +55,9 @@ def execute(args):
     case = load_case(args.case)
     out = args.out or default_out(case.name)
     writable_dir('--out', out)  # checked before the model is imported (run_study checks again)
-    if args.n2_dir is not None:
-        writable_dir('--n2-dir', args.n2_dir)
+    if args.n2_dir is None:  # nothing is written outside the output directory unless asked
+        args.n2_dir = str(Path(out) / 'n2_diagrams')
+    writable_dir('--n2-dir', args.n2_dir)
     if case.sweep is not None:
         return _sweep(case, out, args)
     from scmdao.problem.runner import run_study
