@@ -19,7 +19,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / 'notebooks').glob('*.ipynb'))
-#: Bound on the whole run (s): the five take about 4 to 5 min on this 2-core machine.
+#: Bound on the whole run (s): the five take 225 s of CPU, 4 to 7 min on this 2-core machine.
 TIMEOUT = 1800
 #: Bound on one cell (s), nbmake's ``--nbmake-timeout``.
 CELL_TIMEOUT = 600

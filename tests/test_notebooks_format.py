@@ -60,7 +60,19 @@ def test_notebook_code_is_self_contained(path):
     assert SWITCH in code[0], path.name
     assert 'SCMDAO_NOTEBOOK_OUT' in code[0] and 'import scmdao.api as sc' in code[0], path.name
     for k, source in enumerate(code):
-        ast.parse(source, filename=f'{path.name} code cell {k}')
+        tree = ast.parse(source, filename=f'{path.name} code cell {k}')
+        # scmdao's plot functions switch matplotlib to Agg, after which plt.show() shows nothing
+        # in a notebook: the notebooks show their figures as PNG files (show_png)
+        shows = [
+            n
+            for n in ast.walk(tree)
+            if isinstance(n, ast.Call)
+            and isinstance(n.func, ast.Attribute)
+            and n.func.attr == 'show'
+            and isinstance(n.func.value, ast.Name)
+            and n.func.value.id == 'plt'
+        ]
+        assert not shows, f'{path.name} code cell {k} calls plt.show()'
     for k, cell in enumerate(nb.cells):
         hit = MACHINE_PATH.search(cell.source)
         assert hit is None, f'{path.name} cell {k} names a machine path: {hit.group(0)!r}'
