@@ -189,8 +189,11 @@ class RandomRestartDriver(StagedDriver):
         xf = self._search(x1, r, tol)
         if xf is None:
             self.stage_summary['search'].update({'feasible': False})
+            # the model's values are the last sample's: evaluate the reported design again, so
+            # that what the run reports (infeasible) belongs to the design it reports
+            self._enter('final')
+            self._evaluate(x1)
             self._stage = None
-            self._set_normalized(x1)
             return True
         return self._restricted(xf, r, tol)
 

@@ -323,3 +323,18 @@ def test_a_failed_restricted_stage_ends_at_its_best_feasible_point(tmp_path):
     assert best < sample[0]['f'][0] - 1e-6
     assert p.get_val('f')[0] == pytest.approx(best, rel=1e-12)
     assert p.get_val('g')[0] >= 0.8 - 1e-9
+
+
+def test_a_search_that_finds_nothing_reports_the_values_of_the_design_it_reports(tmp_path):
+    # radius 0.01 around the unconstrained optimum (2.2, 1): no sample reaches a strip
+    d = rr(radius=0.01, seed=0, max_samples=5)
+    p = build(d, tmp_path / 'rr.sql')
+    assert p.run_driver().success is False
+    x, y = p.get_val('x')[0], p.get_val('y')[0]
+    assert (x, y) == pytest.approx((2.2, 1.0), abs=1e-6)  # the first stage's optimum
+    # the outputs are the model's at that design, not the last sample's
+    assert p.get_val('f')[0] == pytest.approx((x - 2.2) ** 2 + (y - 1.0) ** 2, abs=1e-15)
+    assert p.get_val('g')[0] == pytest.approx(np.cos(2 * np.pi * x), abs=1e-15)
+    cr = om.CaseReader(str(tmp_path / 'rr.sql'))
+    last = cr.get_case(cr.list_cases('driver', out_stream=None)[-1])
+    assert last.name.startswith('final') and last['x'][0] == pytest.approx(x, abs=0)
