@@ -208,9 +208,16 @@ def small_disk(tmp_path):
 @pytest.mark.integration
 def test_a_study_on_a_full_file_system(small_disk, a1_study, tmp_path):
     size = (a1_study.out / 'cases.sql').stat().st_size // 1024
+    # the summary carries the figures' data (the cavities: about 110 kB for A1)
+    summary = (a1_study.out / 'summary.json').stat().st_size // 1024
     # free space: none (the lock), the recorder's set-up, a part of its cases (its metadata are
     # about half of it), all but the plots
-    levels = ((0, 'lock'), (40, 'setup'), (4 * size // 5, 'cases'), (size + 80, 'plots'))
+    levels = (
+        (0, 'lock'),
+        (40, 'setup'),
+        (4 * size // 5, 'cases'),
+        (size + summary + 80, 'plots'),
+    )
     for free, where in levels:
         out = small_disk(free) / 'a1'
         p = subprocess.run(
