@@ -41,14 +41,14 @@ Writes ``OUT/front.json``, ``OUT/front.md``, ``OUT/front.png`` and one directory
 import copy
 import json
 
-from scmdao.core.errors import InputError, writable_dir
+from scmdao.core.errors import InputError, integer, number, writable_dir
 from scmdao.core.output import write_text_atomic
 from scmdao.core.paths import check_outputs, inside
 from scmdao.core.progress import start_task
 from scmdao.core.work import check, check_case_work
 from scmdao.drivers.restart_options import GLOBAL_OPTIONS, case_options
 from scmdao.problem.case import COMMON_DRIVER_KEYS
-from scmdao.problem.front_report import front_markdown, plot_front, slope_checks
+from scmdao.problem.front_report import bracket, front_markdown, plot_front, slope_checks
 
 #: The two continuation directions, in the order they run.
 DIRECTIONS = ('tightening', 'loosening')
@@ -93,27 +93,40 @@ def parse_tmax(text):
     return [lo + (hi - lo) * i / (k - 1) for i in range(k)]
 
 
-def _positive(name, value, integer=False):
-    """A refinement setting: a number > 0 (an integer >= 0 for a count)."""
-    kind = int if integer else (int, float)
-    ok = isinstance(value, kind) and not isinstance(value, bool)
-    ok = ok and (value >= 0 if integer else 0.0 < value < float('inf'))
-    if not ok:
-        allowed = 'an integer >= 0' if integer else 'a finite number > 0'
-        raise InputError(f'{name} = {value!r} must be {allowed}')
-    return value
+def case_at_limit(case, tmax, start, name, driver=None):
+    """
+    The case of one point of a sweep or a front: its maneuver limit ``tmax``, started at ``start``.
 
+    Parameters
+    ----------
+    case : Case
+        The case with a maneuver constraint (not changed).
+    tmax : float
+        The point's T_max (s).
+    start : Mapping
+        Its starting design.
+    name : str
+        Its problem name (one per run: OpenMDAO warns of a name used twice in a process).
+    driver : dict or None
+        A driver table in place of the case's.
 
-def _point(case, tmax, start, direction, driver=None):
+    Returns
+    -------
+    Case
+        A copy without a sweep.
+    """
     point = copy.deepcopy(case)
     point.sweep = None
     point.maneuver['max_time'] = tmax
     point.design = dict(start)
-    # one problem name per run (OpenMDAO warns of a name used twice in a process)
-    point.name = f'{case.name}_tmax_{tmax:g}_{direction}'
+    point.name = name
     if driver is not None:
         point.driver = driver
     return point
+
+
+def _point(case, tmax, start, direction, driver=None):
+    return case_at_limit(case, tmax, start, f'{case.name}_tmax_{tmax:g}_{direction}', driver)
 
 
 def _row(tmax, direction, s, out):
@@ -207,10 +220,10 @@ def run_front(
     values = sorted({float(t) for t in tmax_values})
     if len(values) < 2:
         raise InputError(f'tmax_values {list(tmax_values)!r} must hold at least 2 values')
-    refine = _positive('refine', refine, integer=True)
-    range_tol = _positive('range_tol', range_tol)
-    knee_width = _positive('knee_width', knee_width)
-    bracket_width = _positive('bracket_width', bracket_width)
+    refine = integer('refine', refine, minimum=0)
+    range_tol = number('range_tol', range_tol, positive=True)
+    knee_width = number('knee_width', knee_width, positive=True)
+    bracket_width = number('bracket_width', bracket_width, positive=True)
     # the listed and the added limits, each run twice (and once more at most by the fallback)
     check('front', len(values) + refine, '--tmax (K) + --refine', allow_large)
     check_case_work(case, allow_large)
@@ -313,10 +326,7 @@ def _splits(rows, range_tol, knee_width, bracket_width):
 
 def _edge(rows):
     """The largest infeasible T_max below the smallest feasible one (the largest if none is)."""
-    bad = [r['max_time_s'] for r in rows if not r['success']]
-    good = [r['max_time_s'] for r in rows if r['success']]
-    below = [t for t in bad if not good or t < min(good)]
-    return max(below) if below else None
+    return bracket(rows)[0]
 
 
 def _best(values, runs, searched=()):

@@ -6,7 +6,6 @@ A sweep: one study per maximum maneuver time of a case's ``[sweep]``, tightest f
 (`best_of_sweep`), and writes ``OUT/sweep.json`` and ``OUT/sweep.md`` (`sweep_markdown`).
 """
 
-import copy
 import json
 import signal
 
@@ -21,6 +20,7 @@ from scmdao.core.rundir import locked
 from scmdao.core.work import check_case_work
 from scmdao.problem.builder import build_problem
 from scmdao.problem.case import check_case
+from scmdao.problem.front import case_at_limit
 from scmdao.problem.n2 import write_n2
 from scmdao.problem.report import fmt
 from scmdao.problem.runner import run_study
@@ -99,11 +99,7 @@ def _sweep_locked(case, out, quiet, n2_dir, opts, comm, reports=False, progress=
     rows, start = [], dict(case.design)
     # tightest limit first: each optimum is then a feasible start for the next, looser, limit
     for k, tmax in enumerate(sorted(case.sweep)):
-        point = copy.deepcopy(case)
-        point.sweep = None
-        point.maneuver['max_time'] = tmax
-        point.design = dict(start)
-        point.name = f'{case.name}_tmax_{tmax:g}'
+        point = case_at_limit(case, tmax, start, f'{case.name}_tmax_{tmax:g}')
         sub = inside(out, f'tmax_{tmax:g}')
         try:
             s = run_study(
